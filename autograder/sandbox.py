@@ -1,0 +1,257 @@
+"""Limits and isolation for untrusted processes. It knows nothing about notebooks.
+
+A sandboxed process is started
+
+- under bubblewrap where it is installed: the file system read-only, private ``/tmp`` (a
+  scratch folder of its own), the paths the caller names hidden behind empty folders, no
+  network, its own process namespace (when it ends, everything it started ends too);
+- with rlimits set before it runs: address space, file size, core dumps, open files;
+- in a session of its own, so that its whole process group can be killed.
+
+From outside, a watchdog thread sums the resident memory of the process tree and kills it
+over the cap, and a reader thread keeps the head of its output and kills it when the output
+floods. :meth:`Sandboxed.kill` sends SIGKILL to every process of the tree, which no signal
+handler can ignore. The grading process also becomes a child subreaper, so processes that a
+submission double-forks to escape are re-parented to it and are found and killed too.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import resource
+import shutil
+import signal
+import subprocess
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import psutil
+
+PR_SET_CHILD_SUBREAPER = 36
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What a sandboxed process may use."""
+
+    memory_bytes: int = 4 * 2**30
+    output_bytes: int = 64 * 1024
+    flood_bytes: int = 32 * 2**20
+    file_bytes: int = 256 * 2**20
+    open_files: int = 1024
+
+
+@dataclass(frozen=True)
+class Isolation:
+    """How a sandboxed process is kept apart from the grader."""
+
+    mode: str = "auto"  # "auto": bubblewrap where installed; "bwrap"; "none"
+    hide: tuple[str, ...] = field(default_factory=tuple)
+
+    def resolved(self) -> str:
+        if self.mode == "auto":
+            return "bwrap" if bubblewrap_works() else "none"
+        return self.mode
+
+
+_bwrap_checked: dict[str, bool] = {}
+
+
+def bubblewrap_works() -> bool:
+    """Whether bubblewrap is installed and can make a sandbox on this machine."""
+    if "ok" not in _bwrap_checked:
+        path = shutil.which("bwrap")
+        ok = False
+        if path:
+            try:
+                probe = subprocess.run(
+                    [path, *_bwrap_base("/tmp"), "true"],
+                    capture_output=True, timeout=20,
+                )
+                ok = probe.returncode == 0
+            except (OSError, subprocess.TimeoutExpired):
+                ok = False
+        _bwrap_checked["ok"] = ok
+    return _bwrap_checked["ok"]
+
+
+def _bwrap_base(scratch: str) -> list[str]:
+    return [
+        "--ro-bind", "/", "/",
+        "--dev", "/dev",
+        "--proc", "/proc",
+        "--bind", scratch, "/tmp",
+        "--tmpfs", "/dev/shm",
+        "--unshare-pid", "--unshare-net", "--unshare-ipc", "--unshare-uts",
+        "--die-with-parent", "--new-session",
+        "--chdir", "/tmp",
+    ]
+
+
+def become_subreaper() -> None:
+    """Adopt orphaned descendants, so an escaped daemon can still be found and killed."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0)
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
+class Output:
+    """Reads a process's output: keeps the first ``keep`` bytes, counts all of them."""
+
+    def __init__(self, stream, keep: int, flood: int, on_flood):
+        self.head = bytearray()
+        self.total = 0
+        self._keep, self._flood, self._on_flood = keep, flood, on_flood
+        self._thread = threading.Thread(target=self._read, args=(stream,), daemon=True)
+        self._thread.start()
+
+    def _read(self, stream) -> None:
+        while chunk := stream.read1(65536) if hasattr(stream, "read1") else stream.read(65536):
+            self.total += len(chunk)
+            room = self._keep - len(self.head)
+            if room > 0:
+                self.head.extend(chunk[:room])
+            if self.total > self._flood:
+                self._on_flood()
+        stream.close()
+
+    def text(self) -> str:
+        text = self.head.decode("utf-8", errors="replace")
+        if self.total > len(self.head):
+            text += f"\n[… {self.total - len(self.head)} more bytes of output not kept]"
+        return text
+
+    def join(self, timeout: float = 2.0) -> None:
+        self._thread.join(timeout)
+
+
+class Sandboxed:
+    """A running sandboxed process: ``pid``, its pipes, and how it was stopped, if it was."""
+
+    def __init__(self, command: list[str], *, limits: Limits, isolation: Isolation,
+                 pass_fds: tuple[int, ...] = (), env: dict[str, str] | None = None):
+        self.limits = limits
+        self.stopped_for: str | None = None
+        self.scratch = tempfile.mkdtemp(prefix="autograder-scratch-")
+        os.chmod(self.scratch, 0o777)
+        self.isolation = isolation.resolved()
+        if self.isolation == "bwrap":
+            hidden = []
+            for path in isolation.hide:
+                if Path(path).is_dir():
+                    hidden += ["--tmpfs", str(Path(path).resolve())]
+                elif Path(path).exists():
+                    hidden += ["--ro-bind", "/dev/null", str(Path(path).resolve())]
+            command = [shutil.which("bwrap"), *_bwrap_base(self.scratch), *hidden, *command]
+            cwd = None
+        else:
+            cwd = self.scratch
+        become_subreaper()
+        self.process = subprocess.Popen(
+            command,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            pass_fds=pass_fds,
+            env=env,
+            cwd=cwd,
+            start_new_session=True,
+            preexec_fn=self._apply_rlimits,
+        )
+        self.pid = self.process.pid
+        self.started = time.monotonic()
+        self.output = Output(self.process.stdout, limits.output_bytes, limits.flood_bytes,
+                             lambda: self.kill("output"))
+        self._watching = True
+        self._watchdog = threading.Thread(target=self._watch_memory, daemon=True)
+        self._watchdog.start()
+
+    def _apply_rlimits(self) -> None:
+        limits = self.limits
+        for which, value in (
+            (resource.RLIMIT_AS, limits.memory_bytes * 2),
+            (resource.RLIMIT_FSIZE, limits.file_bytes),
+            (resource.RLIMIT_CORE, 0),
+            (resource.RLIMIT_NOFILE, limits.open_files),
+        ):
+            try:
+                resource.setrlimit(which, (value, value))
+            except (ValueError, OSError):
+                pass
+
+    def _tree(self) -> list[psutil.Process]:
+        try:
+            root = psutil.Process(self.pid)
+            return [root, *root.children(recursive=True)]
+        except psutil.Error:
+            return []
+
+    def _watch_memory(self) -> None:
+        while self._watching and self.process.poll() is None:
+            resident = 0
+            for process in self._tree():
+                try:
+                    resident += process.memory_info().rss
+                except psutil.Error:
+                    pass
+            if resident > self.limits.memory_bytes:
+                self.kill("memory")
+                return
+            time.sleep(0.1)
+
+    def alive(self) -> bool:
+        return self.process.poll() is None
+
+    def kill(self, reason: str | None = None) -> None:
+        """SIGKILL the process, its group and every descendant; then reap it."""
+        if reason and self.stopped_for is None and self.alive():
+            self.stopped_for = reason
+        for _ in range(5):
+            tree = self._tree()
+            for process in tree:
+                try:
+                    process.send_signal(signal.SIGKILL)
+                except psutil.Error:
+                    pass
+            try:
+                os.killpg(self.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+            if not tree:
+                break
+        try:
+            self.process.wait(timeout=5)
+        except subprocess.TimeoutExpired:  # pragma: no cover - SIGKILL cannot be ignored
+            pass
+
+    def close(self) -> None:
+        self._watching = False
+        self.kill()
+        self.output.join()
+        shutil.rmtree(self.scratch, ignore_errors=True)
+
+
+def kill_orphans() -> int:
+    """Kill every descendant of this process: what submissions left behind. Returns a count."""
+    killed = 0
+    for _ in range(5):
+        try:
+            children = psutil.Process().children(recursive=True)
+        except psutil.Error:
+            return killed
+        if not children:
+            break
+        for child in children:
+            try:
+                child.send_signal(signal.SIGKILL)
+                killed += 1
+            except psutil.Error:
+                pass
+        psutil.wait_procs(children, timeout=2)
+    return killed
