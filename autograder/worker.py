@@ -152,7 +152,7 @@ class Worker:
             value = target(*args, **kwargs)
             grad = request.get("grad")
             if grad is not None:
-                value = self._with_gradients(value, grad, tensors)
+                value = with_gradients(value, grad, tensors)
         except BaseException as error:  # noqa: BLE001 - the submission's error, as data
             if isinstance(error, SystemExit | KeyboardInterrupt):
                 error = RuntimeError(f"the function raised {type(error).__name__}")
@@ -163,30 +163,7 @@ class Worker:
             return {"ok": False, "error": {"type": "BoundaryError", "message": str(error)}}
 
     def _decode_kwargs(self, node: Any, tensors: dict) -> dict:
-        kwargs = boundary.decode_from_grader(node, build=self._build)
-        if not isinstance(kwargs, dict):
-            raise boundary.BoundaryError("keyword arguments must be a dict")
-        for key, value in kwargs.items():
-            if _is_tensor(value):
-                tensors[key] = value
-        return kwargs
-
-    def _with_gradients(self, value: Any, names: list[str], tensors: dict) -> tuple:
-        import torch
-
-        if not isinstance(value, torch.Tensor):
-            raise TypeError(f"expected a torch scalar, got a {type(value).__name__}")
-        if value.numel() != 1:
-            raise TypeError(f"expected a torch scalar, got a tensor of shape {tuple(value.shape)}")
-        if value.requires_grad:
-            wanted = [tensors[n] for n in names]
-            grads = torch.autograd.grad(value.reshape(()), wanted, allow_unused=True)
-        else:
-            grads = [None] * len(names)
-        return (
-            float(value.detach().reshape(())),
-            {n: None if g is None else g.detach().cpu().numpy() for n, g in zip(names, grads)},
-        )
+        return decode_kwargs(node, self._build, tensors)
 
     def _keep(self, value: Any) -> dict:
         handle_id = len(self._handles) + 1
@@ -194,42 +171,84 @@ class Worker:
         return {"$": "handle", "id": handle_id, "type": type(value).__name__}
 
     def _build(self, tag: str, node: dict) -> Any:
-        if tag == "rng":
-            import numpy as np
+        return build_spec(tag, node, self._handles)
 
-            return np.random.default_rng(node["seed"])
-        if tag == "env":
-            import gymnasium as gym
 
-            import envs  # noqa: F401 - registers the course environments
+def build_spec(tag: str, node: dict, handles: dict[int, Any]) -> Any:
+    """Build the live object a grader's spec describes (see ``autograder.boundary``)."""
 
-            kwargs = boundary.decode_from_grader(node["kwargs"], build=self._build)
-            env = gym.make(node["id"], **kwargs)
-            env.reset(seed=node["seed"])
-            env.action_space.seed(node["seed"])
-            env.observation_space.seed(node["seed"])
-            return env
-        if tag == "mdp":
-            import envs
+    def build(inner_tag: str, inner: dict) -> Any:
+        return build_spec(inner_tag, inner, handles)
 
-            return envs.TabularMDP(
-                P=boundary.decode_array(node["P"]),
-                R=boundary.decode_array(node["R"]),
-                terminal=boundary.decode_array(node["terminal"]),
-            )
-        if tag == "tensor":
-            import torch
+    if tag == "rng":
+        import numpy as np
 
-            array = boundary.decode_array(node["array"])
-            return torch.tensor(array, dtype=torch.float64, requires_grad=node["requires_grad"])
-        if tag == "control":
-            import envs.control
+        return np.random.default_rng(node["seed"])
+    if tag == "env":
+        import gymnasium as gym
 
-            kwargs = boundary.decode_from_grader(node["kwargs"], build=self._build)
-            return getattr(envs.control, node["name"])(**kwargs)
-        if tag == "handle":
-            return self._handles[node["id"]]
-        raise boundary.BoundaryError(f"unknown spec {tag!r}")
+        import envs  # noqa: F401 - registers the course environments
+
+        kwargs = boundary.decode_from_grader(node["kwargs"], build=build)
+        env = gym.make(node["id"], **kwargs)
+        env.reset(seed=node["seed"])
+        env.action_space.seed(node["seed"])
+        env.observation_space.seed(node["seed"])
+        return env
+    if tag == "mdp":
+        import envs
+
+        return envs.TabularMDP(
+            P=boundary.decode_array(node["P"]),
+            R=boundary.decode_array(node["R"]),
+            terminal=boundary.decode_array(node["terminal"]),
+        )
+    if tag == "tensor":
+        import torch
+
+        array = boundary.decode_array(node["array"])
+        return torch.tensor(array, dtype=torch.float64, requires_grad=node["requires_grad"])
+    if tag == "control":
+        import envs.control
+
+        kwargs = boundary.decode_from_grader(node["kwargs"], build=build)
+        return getattr(envs.control, node["name"])(**kwargs)
+    if tag == "handle":
+        return handles[node["id"]]
+    raise boundary.BoundaryError(f"unknown spec {tag!r}")
+
+
+def decode_kwargs(node: Any, build, tensors: dict) -> dict:
+    """Keyword arguments from the grader; the tensors among them are noted by name."""
+    kwargs = boundary.decode_from_grader(node, build=build)
+    if not isinstance(kwargs, dict):
+        raise boundary.BoundaryError("keyword arguments must be a dict")
+    for key, value in kwargs.items():
+        if _is_tensor(value):
+            tensors[key] = value
+    return kwargs
+
+
+def with_gradients(value: Any, names: list[str], tensors: dict) -> tuple:
+    """``(value, {name: gradient})`` of a torch scalar w.r.t. the named input tensors."""
+    import torch
+
+    if not isinstance(value, torch.Tensor):
+        raise TypeError(f"expected a torch scalar, got a {type(value).__name__}")
+    if value.numel() != 1:
+        raise TypeError(f"expected a torch scalar, got a tensor of shape {tuple(value.shape)}")
+    missing = [n for n in names if n not in tensors]
+    if missing:
+        raise TypeError(f"no tensor argument named {missing[0]}")
+    if value.requires_grad:
+        wanted = [tensors[n] for n in names]
+        grads = torch.autograd.grad(value.reshape(()), wanted, allow_unused=True)
+    else:
+        grads = [None] * len(names)
+    return (
+        float(value.detach().reshape(())),
+        {n: None if g is None else g.detach().cpu().numpy() for n, g in zip(names, grads)},
+    )
 
 
 def _is_tensor(value: Any) -> bool:

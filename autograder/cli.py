@@ -1,0 +1,98 @@
+"""The ``autograder`` command line. Thin: it parses arguments and calls the rooms."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from autograder.notebook import ASSIGNMENTS
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="autograder", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    grade = commands.add_parser("grade", help="grade one submission: a notebook or a folder")
+    grade.add_argument("path", type=Path)
+    grade.add_argument("--assignment", choices=ASSIGNMENTS)
+    grade.add_argument("--select", metavar="FUNCTION",
+                       help="grade only the tests of this function (matched exactly)")
+    grade.add_argument("--format", default="text", choices=("gradescope", "text"))
+    grade.add_argument("--out", type=Path, help="write the report here instead of stdout")
+    grade.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "none"),
+                       help="bubblewrap where installed (auto), always, or never")
+    grade.add_argument("--notebook-timeout", type=float, default=300.0,
+                       help="seconds all of a notebook's cells may take")
+    grade.add_argument("--cell-timeout", type=float, default=60.0,
+                       help="seconds one cell may take")
+
+    generate = commands.add_parser(
+        "generate", help="regenerate assignments/ from solutions/ with nbgrader")
+    generate.add_argument("--check", action="store_true",
+                          help="only report student notebooks that drifted; write nothing")
+
+    commands.add_parser("points", help="print the points of every graded function")
+
+    demo = commands.add_parser(
+        "demo", help="grade every solution and student notebook and print a score table")
+    demo.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "none"))
+
+    args = parser.parse_args(argv)
+    return {"grade": _grade, "generate": _generate, "points": _points, "demo": _demo}[
+        args.command](args)
+
+
+def _grade(args: argparse.Namespace) -> int:
+    from autograder.grading import GradingError, Options, grade
+    from autograder.reports import render
+
+    options = Options(assignment=args.assignment, select=args.select, isolation=args.isolation,
+                      notebook_timeout=args.notebook_timeout, cell_timeout=args.cell_timeout)
+    try:
+        result = grade(args.path, options)
+    except GradingError as error:
+        print(f"autograder: {error}", file=sys.stderr)
+        return 2
+    report = render(result, args.format)
+    if args.out:
+        args.out.write_text(report + "\n", encoding="utf-8")
+        print(f"{result.submission}: {result.score:g} / {result.max_score:g} → {args.out}")
+    else:
+        print(report)
+    if result.errors:
+        for error in result.errors:
+            print(f"autograder: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from autograder.course import generate_all
+
+    changed = generate_all(check=args.check)
+    if args.check:
+        if changed:
+            print("out of date: " + ", ".join(changed) + " (run `autograder generate`)")
+            return 1
+        print("student notebooks are up to date")
+        return 0
+    print("generated: " + (", ".join(changed) if changed else "nothing to generate"))
+    return 0
+
+
+def _points(args: argparse.Namespace) -> int:
+    from autograder.points import markdown_table
+
+    print(markdown_table())
+    return 0
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from autograder.demo import run_demo
+
+    return run_demo(isolation=args.isolation)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,133 @@
+"""What the suites use to compare a submission's values and to say what went wrong.
+
+Every failure a suite raises is a :class:`GradingFailure`: its message is the feedback a
+student reads. It names the function, the input in the lecture's terms, the expected and the
+received value (or the first place where they differ), and the likely mistake where a suite
+recognised one. It never holds test code.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from autograder.boundary import Handle
+
+
+class GradingFailure(AssertionError):
+    """A check failed; the message is the student's feedback."""
+
+
+@dataclass(frozen=True)
+class Mistake:
+    """A classic mistake: what it is, and the value a submission making it would return."""
+
+    description: str
+    value: Any
+
+
+def fail(function: str, case: str, message: str) -> GradingFailure:
+    return GradingFailure(f"{function} on {case}: {message}")
+
+
+def as_array(value: Any, *, function: str, case: str, shape: tuple[int, ...] | None = None,
+             what: str = "an array", integer: bool = False) -> np.ndarray:
+    """``value`` as a float (or int) array of ``shape``; a failure names what was wrong."""
+    if isinstance(value, Handle):
+        raise fail(function, case, f"returned {value!r}, expected {what}")
+    try:
+        array = np.asarray(value)
+    except (ValueError, TypeError):
+        raise fail(function, case, f"returned a ragged {type(value).__name__}, expected {what}"
+                   ) from None
+    if array.dtype.kind not in "biuf":
+        raise fail(function, case,
+                   f"returned {_describe(value)}, expected {what} of numbers")
+    if shape is not None and array.shape != tuple(shape):
+        raise fail(function, case, f"returned shape {array.shape}, expected {tuple(shape)}: {what}")
+    if integer:
+        if array.dtype.kind == "f":
+            if not np.all(np.isfinite(array)) or not np.all(array == np.round(array)):
+                raise fail(function, case, f"returned non-integer values, expected {what}")
+        return array.astype(np.int64)
+    return array.astype(np.float64)
+
+
+def as_float(value: Any, *, function: str, case: str, what: str = "a number") -> float:
+    array = as_array(value, function=function, case=case, what=what)
+    if array.size != 1:
+        raise fail(function, case, f"returned shape {array.shape}, expected {what}")
+    return float(array.reshape(()))
+
+
+def expect_close(got: Any, expected: Any, *, function: str, case: str,
+                 atol: float = 1e-6, rtol: float = 1e-6, what: str = "an array",
+                 mistakes: Iterable[Mistake] = (), labels: Callable[[tuple], str] | None = None
+                 ) -> np.ndarray:
+    """Check ``got`` against ``expected`` elementwise; name a recognised mistake if any."""
+    expected = np.asarray(expected, dtype=np.float64)
+    array = as_array(got, function=function, case=case, shape=expected.shape, what=what)
+    close = np.isclose(array, expected, atol=atol, rtol=rtol)
+    if np.all(close):
+        return array
+    message = _first_difference(array, expected, close, labels)
+    hint = recognise(array, mistakes, atol=max(atol, 1e-6), rtol=max(rtol, 1e-6))
+    if hint:
+        message += f". Likely mistake: {hint}"
+    if expected.size <= 24:
+        message += f"\n  expected {_show(expected)}\n  got      {_show(array)}"
+    raise fail(function, case, message)
+
+
+def recognise(array: np.ndarray, mistakes: Iterable[Mistake], *, atol: float, rtol: float
+              ) -> str | None:
+    for mistake in mistakes:
+        candidate = np.asarray(mistake.value, dtype=np.float64)
+        if candidate.shape == array.shape and np.allclose(array, candidate, atol=atol, rtol=rtol):
+            return mistake.description
+    return None
+
+
+def expect_equal_ints(got: Any, expected: Any, *, function: str, case: str,
+                      what: str = "an array of integers", mask: Any = None,
+                      labels: Callable[[tuple], str] | None = None) -> np.ndarray:
+    expected = np.asarray(expected)
+    array = as_array(got, function=function, case=case, shape=expected.shape, what=what,
+                     integer=True)
+    same = array == expected
+    if mask is not None:
+        same |= ~np.asarray(mask, dtype=bool)
+    if np.all(same):
+        return array
+    raise fail(function, case, _first_difference(array, expected, same, labels))
+
+
+def _first_difference(array: np.ndarray, expected: np.ndarray, same: np.ndarray,
+                      labels: Callable[[tuple], str] | None) -> str:
+    where = tuple(int(i) for i in np.argwhere(~same)[0])
+    place = labels(where) if labels else (f"[{', '.join(map(str, where))}]" if where else "")
+    count = int(np.sum(~same))
+    text = (f"at {place} expected {_num(expected[where])}, got {_num(array[where])}"
+            if place else f"expected {_num(expected[where])}, got {_num(array[where])}")
+    if count > 1:
+        text += f" ({count} of {same.size} entries differ)"
+    return text
+
+
+def _num(value: Any) -> str:
+    value = float(value)
+    return f"{value:.6g}"
+
+
+def _show(array: np.ndarray) -> str:
+    return np.array2string(np.asarray(array), precision=4, suppress_small=True,
+                           separator=", ").replace("\n", "\n" + " " * 11)
+
+
+def _describe(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        return f"an array of dtype {value.dtype}"
+    return f"a {type(value).__name__}"

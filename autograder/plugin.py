@@ -1,0 +1,334 @@
+"""The pytest plugin that grades: markers, the ``student`` and ``reference`` fixtures, results.
+
+Markers (registered here; suites run with ``--strict-markers``):
+
+- ``@pytest.mark.function("q_iteration")``: the one graded function a test exercises. Its
+  name must start with ``test_q_iteration``.
+- ``@pytest.mark.points(3)``: what the test is worth.
+- ``@pytest.mark.timeout(10)``: seconds each call into the submission may take.
+- ``@pytest.mark.hidden``: a hidden test. Tests under a ``hidden/`` folder are hidden anyway.
+
+Fixtures:
+
+- ``student``: the submission behind the boundary; ``student.q_iteration(mdp, 0.5)`` runs in
+  the worker and returns plain data (or a handle for a value that is not data).
+  ``student.call_with_grad("loss", wrt=["log_probs"], log_probs=Tensor(...))`` returns the
+  value of a torch scalar and its gradients.
+- ``reference``: the solution notebook, loaded the same way.
+- ``credit``: partial credit; ``credit.award(k, n)`` before a failure keeps k/n of the points.
+
+The same tests run in two settings: grading (``--submission``), where both fixtures are
+workers, and ``autograder.check`` in a student's kernel, where ``student`` calls the
+kernel's own functions and ``reference`` is not available (public tests never need it).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from autograder.results import Case, Result
+
+MARKERS = (
+    "function(name): the graded function a test exercises",
+    "points(n): the points a test is worth",
+    "timeout(seconds): the seconds each call into the submission may take",
+    "hidden: a hidden test; it never ships to students",
+)
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    group = parser.getgroup("autograder", "grading a notebook")
+    group.addoption("--submission", help="the notebook to grade")
+    group.addoption("--reference", help="the solution notebook behind the `reference` fixture")
+    group.addoption("--assignment", help="the assignment id")
+    group.addoption("--grade-function", help="grade only the tests marked with this function")
+    group.addoption("--results", help="write the result as JSON to this file")
+    group.addoption("--isolation", default="auto", choices=("auto", "bwrap", "none"))
+    group.addoption("--hide", action="append", default=[],
+                    help="a path the submission must not see (repeatable)")
+    group.addoption("--notebook-timeout", type=float, default=300.0)
+    group.addoption("--cell-timeout", type=float, default=60.0)
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    for marker in MARKERS:
+        config.addinivalue_line("markers", marker)
+    if config.getoption("submission", None) and not config.pluginmanager.has_plugin("grading"):
+        config.pluginmanager.register(Grading(config), "grading")
+
+
+# ----------------------------------------------------------------------------------------
+# Callers: what the fixtures hand to a test.
+
+
+class Caller:
+    """Calls the functions of a notebook: ``caller.name(*args, **kwargs)``."""
+
+    def __init__(self, backend: Any, timeout: float | None):
+        self._backend = backend
+        self._timeout = timeout
+
+    def __getattr__(self, name: str):
+        if name.startswith("_"):
+            raise AttributeError(name)
+
+        def call(*args, **kwargs):
+            return self._backend.call(name, args, kwargs, timeout=self._timeout)
+
+        call.__name__ = name
+        return call
+
+    def call_with_grad(self, name: str, *args, wrt: list[str], **kwargs) -> tuple[float, dict]:
+        """Call a function returning a torch scalar; also get its gradients w.r.t. ``wrt``."""
+        return self._backend.call(name, args, kwargs, timeout=self._timeout, grad=list(wrt))
+
+
+class Credit:
+    """Partial credit for one test: the fraction of its points it keeps even if it fails."""
+
+    def __init__(self):
+        self.fraction: float | None = None
+
+    def award(self, earned: float, out_of: float) -> None:
+        self.fraction = max(0.0, min(1.0, earned / out_of)) if out_of else 0.0
+
+
+def _marker_arg(item: pytest.Item, name: str, default: Any = None) -> Any:
+    marker = item.get_closest_marker(name)
+    if marker is None or not marker.args:
+        return default
+    return marker.args[0]
+
+
+def _timeout(request: pytest.FixtureRequest) -> float | None:
+    return _marker_arg(request.node, "timeout")
+
+
+@pytest.fixture
+def student(request: pytest.FixtureRequest) -> Caller:
+    session = _session(request.config)
+    return Caller(session.student_backend(), _timeout(request))
+
+
+@pytest.fixture
+def reference(request: pytest.FixtureRequest) -> Caller:
+    session = _session(request.config)
+    return Caller(session.reference_backend(), _timeout(request))
+
+
+@pytest.fixture
+def credit(request: pytest.FixtureRequest) -> Credit:
+    credit = Credit()
+    request.node.stash[_CREDIT] = credit
+    return credit
+
+
+_CREDIT = pytest.StashKey[Credit]()
+
+
+def _session(config: pytest.Config):
+    session = getattr(config, "_autograder_session", None)
+    if session is None:
+        raise pytest.UsageError("the `student` and `reference` fixtures need --submission "
+                                "(autograder grade) or autograder.check()")
+    return session
+
+
+# ----------------------------------------------------------------------------------------
+# Collecting results (shared by grading and by check()).
+
+
+class Collector:
+    """Checks each test's markers and turns each outcome into a :class:`Case`."""
+
+    def __init__(self, select: str | None = None):
+        self.select = select
+        self.cases: list[Case] = []
+        self._started: dict[str, float] = {}
+
+    @pytest.hookimpl(trylast=True)
+    def pytest_collection_modifyitems(self, config: pytest.Config, items: list[pytest.Item]):
+        for item in items:
+            function = _marker_arg(item, "function")
+            if not isinstance(function, str):
+                raise pytest.UsageError(f"{item.nodeid} has no @pytest.mark.function(...)")
+            if not item.name.startswith(f"test_{function}"):
+                raise pytest.UsageError(
+                    f"{item.nodeid} is marked function({function!r}); its name must start with "
+                    f"test_{function}")
+            if _marker_arg(item, "points") is None:
+                raise pytest.UsageError(f"{item.nodeid} has no @pytest.mark.points(...)")
+        if self.select is not None:
+            kept = [i for i in items if _marker_arg(i, "function") == self.select]
+            dropped = [i for i in items if _marker_arg(i, "function") != self.select]
+            if dropped:
+                config.hook.pytest_deselected(items=dropped)
+            items[:] = kept
+
+    @pytest.hookimpl(hookwrapper=True)
+    def pytest_runtest_makereport(self, item: pytest.Item, call: pytest.CallInfo):
+        outcome = yield
+        report = outcome.get_result()
+        if report.when == "setup" and report.passed:
+            return
+        if report.when == "teardown" and not report.failed:
+            return
+        if report.when == "teardown" and any(c.name == _case_name(item) for c in self.cases):
+            return
+        self.cases.append(_case(item, call, report))
+
+
+def is_hidden(item: pytest.Item) -> bool:
+    return item.get_closest_marker("hidden") is not None or "hidden" in Path(item.path).parts
+
+
+def _case_name(item: pytest.Item) -> str:
+    function = _marker_arg(item, "function")
+    doc = (getattr(item, "function", None).__doc__ or "").strip().splitlines()
+    question = doc[0].strip() if doc else item.name
+    params = ""
+    callspec = getattr(item, "callspec", None)
+    if callspec is not None:
+        params = f" [{callspec.id}]"
+    return f"{function}: {question}{params}"
+
+
+def _case(item: pytest.Item, call: pytest.CallInfo, report: pytest.TestReport) -> Case:
+    points = float(_marker_arg(item, "points", 0))
+    credit = item.stash.get(_CREDIT, None)
+    fraction = credit.fraction if credit is not None else None
+    if report.passed:
+        score, status, message = points * (1.0 if fraction is None else fraction), "passed", ""
+        if fraction is not None and fraction < 1:
+            status = "failed"
+    else:
+        score = points * (fraction or 0.0)
+        status = "failed"
+        message = failure_message(item, call.excinfo)
+    return Case(
+        name=_case_name(item),
+        function=_marker_arg(item, "function"),
+        points=points,
+        score=round(score, 6),
+        status=status,
+        hidden=is_hidden(item),
+        message=message,
+        seconds=round(report.duration, 4),
+    )
+
+
+def failure_message(item: pytest.Item, excinfo: pytest.ExceptionInfo | None) -> str:
+    """The feedback for a failed test: never the test's code."""
+    from autograder.feedback import GradingFailure
+    from autograder.submission import SubmissionError
+
+    if excinfo is None:
+        return "the check failed"
+    error = excinfo.value
+    function = _marker_arg(item, "function")
+    if isinstance(error, GradingFailure | SubmissionError):
+        return str(error)
+    if isinstance(error, AssertionError):
+        text = str(error).split("\nassert ")[0].strip()
+        return f"{function}: {text}" if text else f"{function}: a check failed"
+    if isinstance(error, pytest.skip.Exception | pytest.fail.Exception):
+        return str(error)
+    return (f"{function}: the check could not use what {function} returned "
+            f"({type(error).__name__}: {error})")
+
+
+# ----------------------------------------------------------------------------------------
+# Grading: the submission and the reference behind the boundary.
+
+
+class Grading(Collector):
+    """The plugin's state while grading one notebook (``--submission``)."""
+
+    def __init__(self, config: pytest.Config):
+        from autograder.sandbox import Isolation
+        from autograder.submission import Submission, Timeouts
+
+        super().__init__(config.getoption("grade_function"))
+        self.config = config
+        isolation = Isolation(config.getoption("isolation"), tuple(config.getoption("hide")))
+        timeouts = Timeouts(cell=config.getoption("cell_timeout"),
+                            notebook=config.getoption("notebook_timeout"))
+        self.started = time.monotonic()
+        self.student = Submission(config.getoption("submission"), label="your notebook",
+                                  isolation=isolation, timeouts=timeouts)
+        reference = config.getoption("reference")
+        self.reference = (Submission(reference, label="the reference solution",
+                                     isolation=isolation, timeouts=timeouts)
+                          if reference else None)
+        self._warm: list[threading.Thread] = []
+        config._autograder_session = self
+
+    def pytest_sessionstart(self, session: pytest.Session) -> None:
+        for submission in (self.student, self.reference):
+            if submission is not None and not submission.broken:
+                thread = threading.Thread(target=_quietly, args=(submission.ready,), daemon=True)
+                thread.start()
+                self._warm.append(thread)
+
+    def _joined(self) -> None:
+        for thread in self._warm:
+            thread.join()
+        self._warm.clear()
+
+    def student_backend(self):
+        self._joined()
+        return self.student
+
+    def reference_backend(self):
+        self._joined()
+        if self.reference is None:
+            raise pytest.UsageError("this test needs --reference")
+        return self.reference
+
+    def pytest_sessionfinish(self, session: pytest.Session) -> None:
+        from autograder.sandbox import kill_orphans
+
+        self._joined()
+        for submission in (self.student, self.reference):
+            if submission is not None:
+                submission.close()
+        kill_orphans()
+        path = self.config.getoption("results")
+        if path:
+            self.result().write(path)
+
+    def result(self) -> Result:
+        student = self.student
+        notes = [student.broken] if student.broken else student.cell_notes()
+        if student.plan and student.plan.skipped:
+            cells = ", ".join(map(str, student.plan.skipped))
+            notes.append(f"cells tagged skip-grading were not run: {cells}")
+        errors = []
+        if self.reference is not None:
+            errors = [f"the reference solution {self.reference.path}: {note}"
+                      for note in ([self.reference.broken] if self.reference.broken
+                                   else self.reference.cell_notes())]
+        assignment = self.config.getoption("assignment")
+        cases = [Case(**{**c.__dict__, "assignment": assignment or ""}) for c in self.cases]
+        return Result(
+            submission=str(student.path),
+            assignment=assignment,
+            cases=cases,
+            notes=notes,
+            output=student.output(),
+            seconds=round(time.monotonic() - self.started, 3),
+            isolation=student.isolation_mode,
+            errors=errors,
+        )
+
+
+def _quietly(function) -> None:
+    try:
+        function()
+    except Exception:  # noqa: BLE001 - the same error is raised again in the first test
+        pass
