@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import filecmp
+import functools
 import json
 import os
 import re
@@ -51,8 +52,8 @@ def _nbgrader_config(root: Path):
 
     config = Config()
     config.CourseDirectory.root = str(root)
-    config.CourseDirectory.db_url = f"sqlite:///{root / 'gradebook.db'}"
-    config.CourseDirectory.course_id = "rlcourse"
+    config.CourseDirectory.db_url = f"sqlite:///{root / _GRADEBOOK}"
+    config.CourseDirectory.course_id = _COURSE_ID
     return config
 
 
@@ -165,6 +166,27 @@ def _alembic_on_path() -> Iterator[None]:
             os.environ["PATH"] = old_path
 
 
+_GRADEBOOK = "gradebook.db"
+_COURSE_ID = "rlcourse"
+
+
+@functools.cache
+def _empty_gradebook() -> bytes:
+    """The sqlite file of a new, empty nbgrader gradebook, made once per process.
+
+    nbgrader stamps a new gradebook with the schema version it gets by running the
+    ``alembic`` command, which takes seconds; each course directory starts from a copy of
+    this one instead. The gradebook only records the cells: the notebook does not depend on it.
+    """
+    from nbgrader.api import Gradebook
+
+    with tempfile.TemporaryDirectory(prefix="nbgrader-gradebook-") as tmp:
+        path = Path(tmp) / _GRADEBOOK
+        with _alembic_on_path(), Gradebook(f"sqlite:///{path}", _COURSE_ID):
+            pass
+        return path.read_bytes()
+
+
 def _run_generate_assignment(root: Path, assignment: str) -> Path:
     """nbgrader's ``generate_assignment`` in the course at ``root``; returns the release folder."""
     from nbgrader.converters import GenerateAssignment
@@ -172,6 +194,7 @@ def _run_generate_assignment(root: Path, assignment: str) -> Path:
     from nbgrader.utils import capture_log
 
     config = _nbgrader_config(root)
+    (root / _GRADEBOOK).write_bytes(_empty_gradebook())
     coursedir = CourseDirectory(config=config)
     coursedir.assignment_id = assignment
     app = GenerateAssignment(coursedir=coursedir, config=config)

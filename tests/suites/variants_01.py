@@ -863,7 +863,7 @@ _MIN_DISCOUNT = (
 
 
             def min_discount(horizon, weight):
-                return float(1.0 - np.float64(weight) / horizon)
+                return 1.0 - float(weight) / float(horizon)
             """
         ),
     ),
