@@ -24,7 +24,6 @@ kernel's own functions and ``reference`` is not available (public tests never ne
 
 from __future__ import annotations
 
-import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -265,27 +264,19 @@ class Grading(Collector):
         self.reference = (Submission(reference, label="the reference solution",
                                      isolation=isolation, timeouts=timeouts)
                           if reference else None)
-        self._warm: list[threading.Thread] = []
         config._autograder_session = self
 
     def pytest_sessionstart(self, session: pytest.Session) -> None:
+        # Both notebooks start running their cells now, side by side; the first test of each
+        # waits for its cells to finish.
         for submission in (self.student, self.reference):
-            if submission is not None and not submission.broken:
-                thread = threading.Thread(target=_quietly, args=(submission.ready,), daemon=True)
-                thread.start()
-                self._warm.append(thread)
-
-    def _joined(self) -> None:
-        for thread in self._warm:
-            thread.join()
-        self._warm.clear()
+            if submission is not None:
+                _quietly(submission.start)
 
     def student_backend(self):
-        self._joined()
         return self.student
 
     def reference_backend(self):
-        self._joined()
         if self.reference is None:
             raise pytest.UsageError("this test needs --reference")
         return self.reference
@@ -293,7 +284,6 @@ class Grading(Collector):
     def pytest_sessionfinish(self, session: pytest.Session) -> None:
         from autograder.sandbox import kill_orphans
 
-        self._joined()
         for submission in (self.student, self.reference):
             if submission is not None:
                 submission.close()

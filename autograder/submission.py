@@ -110,6 +110,7 @@ class Submission:
         self.notebook_seconds = 0.0
         self.call_seconds = 0.0
         self._box: Sandboxed | None = None
+        self._running: float | None = None  # when the cells started running, until they ran
         self._outputs: list[str] = []
 
     # -- the worker's life -----------------------------------------------------------------
@@ -175,32 +176,49 @@ class Submission:
         parts = self._outputs + ([self._box.output.text()] if self._box else [])
         return "\n".join(p for p in parts if p)
 
+    def start(self) -> None:
+        """Start running the notebook's cells in a worker, without waiting for them.
+
+        Workers are started from the grader's main thread only: bubblewrap's
+        ``--die-with-parent`` follows the thread that started it.
+        """
+        if self.broken or self._box is not None:
+            return
+        self._launch()
+
+    def _launch(self) -> None:
+        left = self.timeouts.notebook - self.notebook_seconds
+        if left <= 0:
+            raise SubmissionError(
+                f"{self.label} used up its {self.timeouts.notebook:.0f} s for running its "
+                "cells, so nothing more of it can be graded")
+        cells = [c for c in self.plan.cells if c.index not in self.skip]
+        self._spawn()
+        self._running = time.monotonic()
+        self._send({"op": "run", "cells": [{"index": c.index, "source": c.source}
+                                           for c in cells]})
+
     def ready(self) -> None:
-        """Start the worker and run the notebook's cells, if that is not done already."""
+        """Run the notebook's cells in a worker, if that is not done already, and wait."""
         if self.broken:
             raise SubmissionError(self.broken)
-        if self._box is not None and self._box.alive():
+        if self._box is not None and self._box.alive() and self._running is None:
             return
-        self._stop()
+        if self._box is None or not self._box.alive():
+            self._stop()
+            self._launch()
         while True:
             left = self.timeouts.notebook - self.notebook_seconds
-            if left <= 0:
-                raise SubmissionError(
-                    f"{self.label} used up its {self.timeouts.notebook:.0f} s for running its "
-                    "cells, so nothing more of it can be graded")
-            cells = [c for c in self.plan.cells if c.index not in self.skip]
-            self._spawn()
-            started = time.monotonic()
             try:
-                self._send({"op": "run", "cells": [{"index": c.index, "source": c.source}
-                                                   for c in cells]})
-                outcome = self._run_events(left)
+                outcome = self._run_events(self._running + left - time.monotonic())
             finally:
-                self.notebook_seconds += time.monotonic() - started
+                self.notebook_seconds += time.monotonic() - self._running
+                self._running = None
             if outcome is None:
                 return
             self.skip.add(outcome)
             self._stop()
+            self._launch()
 
     def _run_events(self, budget: float) -> int | None:
         """Read cell events; return the index of a cell that hung or crashed, else None."""

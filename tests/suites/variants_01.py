@@ -5,7 +5,7 @@ notebook as an extra cell at the end, so its definition overrides the reference 
 copy and checks the outcome:
 
 - a ``correct`` variant differs from the reference only in a legitimate way (loops instead of
-  vectorised code, lists instead of arrays, float32, other tie-breaking, an exact solve) and
+  vectorised code, lists instead of arrays, float32, other tie-breaking) and
   must keep full marks on its function;
 - a wrong variant makes one classic student mistake, written in ``mistake``, and must lose
   marks on its function.
@@ -29,9 +29,9 @@ Which input exposes each wrong variant (all checked against the reference):
   values on a square, non-symmetric B.
 
 ``correct`` variants match the reference within 1e-6 at the default ``eps`` (float32 within
-1e-5 relative). ``policy_evaluation_exact_solve`` solves for Q^h exactly, so it matches the
-iterate only up to about eps·γ/(1 − γ): a suite may test policy_evaluation at its default eps
-(or compare with that tolerance), not at a large eps with a tight tolerance.
+1e-5 relative). ``policy_evaluation_exact_solve`` solves for Q^h exactly: right at the default
+arguments, but it ignores ``max_iters``, which the contract's iteration defines, so it loses the
+stopping-rule test only.
 """
 
 from __future__ import annotations
@@ -409,9 +409,42 @@ _GREEDY_POLICY = (
 
 _POLICY_EVALUATION = (
     Variant(
-        name="policy_evaluation_exact_solve",
+        name="policy_evaluation_loops_list",
         function="policy_evaluation",
         correct=True,
+        source=_cell(
+            """
+            import numpy as np
+
+
+            def policy_evaluation(mdp, h, gamma, eps=1e-8, max_iters=10_000):
+                S, A = mdp.P.shape[0], mdp.P.shape[1]
+                Q = [[0.0] * A for _ in range(S)]
+                for _ in range(max_iters):
+                    new = [[0.0] * A for _ in range(S)]
+                    for x in range(S):
+                        for u in range(A):
+                            total = 0.0
+                            for y in range(S):
+                                p = float(mdp.P[x, u, y])
+                                if p:
+                                    total += p * (float(mdp.R[x, u, y])
+                                                  + gamma * Q[y][int(h[y])])
+                            new[x][u] = total
+                    gap = max(abs(new[x][u] - Q[x][u]) for x in range(S) for u in range(A))
+                    Q = new
+                    if gap <= eps:
+                        break
+                return Q
+            """
+        ),
+    ),
+    Variant(
+        name="policy_evaluation_exact_solve",
+        function="policy_evaluation",
+        correct=False,
+        mistake="solves the linear system exactly, ignoring eps and max_iters, which the "
+        "contract's iteration defines (max_iters = 1 must return Q_1)",
         source=_cell(
             """
             import numpy as np
