@@ -8,7 +8,8 @@ value                       encoding
 ==========================  ==========================================================
 None, bool, int, float, str  JSON's own (NaN and ±inf as JSON's ``NaN`` / ``Infinity``)
 list                        a JSON array
-tuple, set, dict            ``{"$": "tuple" | "set", "v": [...]}``, ``{"$": "dict", "items": [[k, v], ...]}``
+tuple, set                  ``{"$": "tuple" | "set", "v": [...]}``
+dict                        ``{"$": "dict", "items": [[k, v], ...]}`` (keys of any data type)
 numeric ``numpy.ndarray``   ``{"$": "array", "dtype": "<f8", "shape": [...], "data": base64}``
 a value kept in the worker  ``{"$": "handle", "id": 3, "type": "function"}``
 ==========================  ==========================================================
@@ -79,7 +80,7 @@ class Tensor:
 
 @dataclass(frozen=True)
 class Control:
-    """An ``envs.control`` system, built in the worker as ``getattr(envs.control, name)(**kwargs)``."""
+    """An ``envs.control`` system, built in the worker as ``envs.control.<name>(**kwargs)``."""
 
     name: str
     kwargs: dict = field(default_factory=dict)
@@ -188,7 +189,8 @@ def _encode_spec(spec: Any, keep, depth: int) -> dict:
     if isinstance(spec, Tensor):
         return {"$": "tensor", "array": encode_array(np.asarray(spec.array, dtype=np.float64)),
                 "requires_grad": bool(spec.requires_grad)}
-    return {"$": "control", "name": spec.name, "kwargs": encode(dict(spec.kwargs), _depth=depth + 1)}
+    return {"$": "control", "name": spec.name,
+            "kwargs": encode(dict(spec.kwargs), _depth=depth + 1)}
 
 
 def _keep(value: Any, keep) -> Any:

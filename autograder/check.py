@@ -149,9 +149,10 @@ def check(function: str, assignment: str | None = None, namespace: dict | None =
 
 def summary(function: str, cases: list) -> str:
     failed = [c for c in cases if c.status != "passed"]
+    checks = "1 public check" if len(cases) == 1 else f"{len(cases)} public checks"
     if not failed:
-        return f"✓ {function}: all {len(cases)} public checks passed"
-    lines = [f"✗ {function}: {len(failed)} of {len(cases)} public checks failed"]
+        return f"✓ {function}: {'the' if len(cases) == 1 else 'all'} {checks} passed"
+    lines = [f"✗ {function}: {len(failed)} of {checks} failed"]
     for case in failed:
         question = case.name.split(": ", 1)[-1]
         lines.append(f"  ✗ {question}")

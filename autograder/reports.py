@@ -65,8 +65,15 @@ def text(result: Result) -> str:
     failed = [c for c in result.cases if c.status != "passed"]
     if failed:
         lines += ["", "What to look at:"]
+        order = {function: i for i, function in enumerate(result.by_function())}
+        failed.sort(key=lambda c: order.get(c.function, len(order)))
+        shown: set[str] = set()
         for case in failed:
             lines.append(f"  ✗ {case.name}  ({_pts(case.score)}/{_pts(case.points)})")
+            if case.message in shown:
+                lines.append("      (the same as above)")
+                continue
+            shown.add(case.message)
             lines.extend("      " + line for line in case.message.splitlines())
     if result.notes:
         lines += ["", "Notes:"] + [f"  - {note}" for note in result.notes]

@@ -90,11 +90,13 @@ class Submission:
     """A notebook behind the boundary."""
 
     def __init__(self, path: str | Path, *, label: str = "your notebook",
-                 limits: Limits = Limits(), isolation: Isolation = Isolation(),
-                 timeouts: Timeouts = Timeouts()):
+                 limits: Limits | None = None, isolation: Isolation | None = None,
+                 timeouts: Timeouts | None = None):
         self.path = Path(path)
         self.label = label
-        self.limits, self.isolation, self.timeouts = limits, isolation, timeouts
+        self.limits = limits or Limits()
+        self.isolation = isolation or Isolation()
+        self.timeouts = timeouts or Timeouts()
         self.broken: str | None = None
         self.plan: Plan | None = None
         try:

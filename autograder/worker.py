@@ -14,7 +14,6 @@ It never sees a suite or a solution: cells arrive over the pipe.
 
 from __future__ import annotations
 
-import io
 import os
 import sys
 import traceback
@@ -27,8 +26,8 @@ MAX_TRACEBACK = 4000
 
 class Worker:
     def __init__(self, requests_fd: int, responses_fd: int):
-        self._requests = io.open(requests_fd, "rb", buffering=0, closefd=True)
-        self._responses = io.open(responses_fd, "wb", buffering=0, closefd=True)
+        self._requests = open(requests_fd, "rb", buffering=0, closefd=True)
+        self._responses = open(responses_fd, "wb", buffering=0, closefd=True)
         self._handles: dict[int, Any] = {}
         self._refused: list[str] = []
         self.shell = None
@@ -245,10 +244,8 @@ def with_gradients(value: Any, names: list[str], tensors: dict) -> tuple:
         grads = torch.autograd.grad(value.reshape(()), wanted, allow_unused=True)
     else:
         grads = [None] * len(names)
-    return (
-        float(value.detach().reshape(())),
-        {n: None if g is None else g.detach().cpu().numpy() for n, g in zip(names, grads)},
-    )
+    arrays = [None if g is None else g.detach().cpu().numpy() for g in grads]
+    return float(value.detach().reshape(())), dict(zip(names, arrays, strict=True))
 
 
 def _is_tensor(value: Any) -> bool:

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import psutil
 import pytest
-
 from helpers import (
     SOLUTION_01,
     STUDENT_01,

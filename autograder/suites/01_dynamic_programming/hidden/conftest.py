@@ -9,7 +9,7 @@ import pytest
 
 import envs
 from autograder.feedback import GradingFailure
-from autograder.submission import SubmissionError
+from autograder.submission import NotImplementedInSubmission, SubmissionError
 from envs import TabularMDP
 
 
@@ -71,7 +71,7 @@ def backup(mdp: TabularMDP, next_values: np.ndarray, gamma: float) -> np.ndarray
 
 def q_star(mdp: TabularMDP, gamma: float) -> np.ndarray:
     """Q* by policy iteration with exact evaluation: the grader's own, independent answer."""
-    S, A = mdp.n_states, mdp.n_actions
+    S = mdp.n_states
     h = np.zeros(S, dtype=int)
     for _ in range(1000):
         Q = q_of_policy(mdp, h, gamma)
@@ -86,7 +86,7 @@ def q_star(mdp: TabularMDP, gamma: float) -> np.ndarray:
 
 def q_of_policy(mdp: TabularMDP, h: np.ndarray, gamma: float) -> np.ndarray:
     """Q^h exactly, by solving the linear Bellman equation of h."""
-    S, A = mdp.n_states, mdp.n_actions
+    S = mdp.n_states
     h = np.asarray(h, dtype=int)
     P_h = mdp.P[np.arange(S), h]  # (S, S)
     rho_h = np.einsum("xy,xy->x", P_h, mdp.R[np.arange(S), h])
@@ -111,6 +111,8 @@ def grade_each(cases, check, credit) -> None:
             failures.append(failure)
     credit.award(len(cases) - len(failures), len(cases))
     if failures:
+        if all(isinstance(f, NotImplementedInSubmission) for f in failures):
+            raise failures[0]
         raise GradingFailure(f"{failures[0]}\n({len(failures)} of {len(cases)} inputs wrong)")
 
 
