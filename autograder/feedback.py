@@ -29,6 +29,21 @@ class Mistake:
     value: Any
 
 
+def state_action(where: tuple) -> str:
+    """Label an entry of a Q-table: ``x = 2, u = 1``."""
+    return f"x = {where[0]}, u = {where[1]}"
+
+
+def state(where: tuple) -> str:
+    """Label an entry of a table over states: ``x = 2``."""
+    return f"x = {where[0]}"
+
+
+def subscript(number: int) -> str:
+    """``12`` as ``₁₂``, for iterates such as Q₁₂."""
+    return str(number).translate(str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉"))
+
+
 def fail(function: str, case: str, message: str) -> GradingFailure:
     return GradingFailure(f"{function} on {case}: {message}")
 

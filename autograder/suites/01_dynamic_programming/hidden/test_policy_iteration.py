@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from autograder.feedback import GradingFailure, Mistake, as_array, expect_close, fail
+from autograder.feedback import GradingFailure, Mistake, as_array, expect_close, fail, state_action
 from envs import TabularMDP
 
 pytestmark = pytest.mark.timeout(20)
@@ -36,7 +36,7 @@ def test_policy_evaluation_random_policies(student, random_cases, dp, each):
         h = rng.integers(0, case.mdp.n_actions, size=case.mdp.n_states)
         expected = dp.q_of_policy(case.mdp, h, case.gamma)
         got = student.policy_evaluation(case.mdp, h, case.gamma)
-        expect_close(got, expected, function="policy_evaluation",
+        expect_close(got, expected, labels=state_action, function="policy_evaluation",
                      case=f"{case.label}, h = {h.tolist()}", atol=1e-5, rtol=1e-6,
                      what="Q^h(x, u), shape (S, A)",
                      mistakes=evaluation_mistakes(dp, case.mdp, h, case.gamma))
@@ -53,7 +53,7 @@ def test_policy_evaluation_stopping_rule(student, reference, cleaning_robot):
         expected = reference.policy_evaluation(cleaning_robot, always_left, 0.5,
                                                max_iters=max_iters)
         got = student.policy_evaluation(cleaning_robot, always_left, 0.5, max_iters=max_iters)
-        expect_close(got, expected, function="policy_evaluation",
+        expect_close(got, expected, labels=state_action, function="policy_evaluation",
                      case=f'the cleaning robot, γ = 0.5, "always left", max_iters = {max_iters}',
                      what=f"Q_{max_iters}, the iterate after {max_iters} sweeps",
                      mistakes=[Mistake("one sweep too few", reference.policy_evaluation(
@@ -87,7 +87,8 @@ def check_policy_iteration(student, dp, mdp, gamma, h0, label):
                        f"policies[{k}] equals policies[{k - 1}]: each entry must be a new "
                        f"policy.{hint}")
     target = dp.q_star(mdp, gamma)
-    expect_close(Q, target, function="policy_iteration", case=label + ", the returned Q",
+    expect_close(Q, target, labels=state_action,
+                 function="policy_iteration", case=label + ", the returned Q",
                  atol=1e-5, what="Q^{h_L} = Q*, shape (S, A)",
                  mistakes=[Mistake("Q is the Q-function of the previous policy, not of h_L",
                                    dp.q_of_policy(mdp, policies[-2], gamma))]

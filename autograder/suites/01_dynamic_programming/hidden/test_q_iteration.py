@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from autograder.feedback import Mistake, as_array, expect_close, fail
+from autograder.feedback import Mistake, as_array, expect_close, fail, state_action
 
 pytestmark = pytest.mark.timeout(20)
 
@@ -33,7 +33,8 @@ def test_q_iteration_step_random_stochastic_mdps(student, random_cases, dp, each
         Q[case.mdp.terminal] = 0.0
         expected = dp.backup(case.mdp, Q.max(axis=1), case.gamma)
         got = student.q_iteration_step(case.mdp, Q, case.gamma)
-        expect_close(got, expected, function="q_iteration_step", case=case.label + ", random Q",
+        expect_close(got, expected, labels=state_action,
+                     function="q_iteration_step", case=case.label + ", random Q",
                      atol=1e-5, rtol=1e-5, what="Q'(x, u), shape (S, A)",
                      mistakes=step_mistakes(dp, case.mdp, Q, case.gamma))
 
@@ -73,7 +74,8 @@ def test_q_iteration_random_stochastic_mdps(student, reference, random_cases, dp
         got = student.q_iteration(case.mdp, case.gamma)
         mistakes = [Mistake("the iteration stopped after the first backup (Q₁)",
                             reference.q_iteration(case.mdp, case.gamma, max_iters=1))]
-        expect_close(got, expected, function="q_iteration", case=case.label, atol=1e-5,
+        expect_close(got, expected, labels=state_action,
+                     function="q_iteration", case=case.label, atol=1e-5,
                      rtol=1e-6, what="Q*(x, u), shape (S, A)", mistakes=mistakes)
 
     each(random_cases, check)
@@ -86,7 +88,7 @@ def test_q_iteration_stopping_rule(student, reference, cleaning_robot, random_ca
     for max_iters in (1, 2, 3):
         expected = reference.q_iteration(cleaning_robot, 0.5, max_iters=max_iters)
         got = student.q_iteration(cleaning_robot, 0.5, max_iters=max_iters)
-        expect_close(got, expected, function="q_iteration",
+        expect_close(got, expected, labels=state_action, function="q_iteration",
                      case=f"the cleaning robot, γ = 0.5, max_iters = {max_iters}",
                      what=f"Q_{max_iters}, the last iterate after {max_iters} backups",
                      mistakes=[Mistake("one backup too few: after max_iters backups return "
@@ -97,7 +99,7 @@ def test_q_iteration_stopping_rule(student, reference, cleaning_robot, random_ca
     # ‖Q₁ − Q₀‖ = 5, ‖Q₂ − Q₁‖ = 2.5, ‖Q₃ − Q₂‖ = 1.25: eps = 1.3 stops at ℓ = 2, returning Q₃.
     expected = reference.q_iteration(cleaning_robot, 0.5, max_iters=3)
     got = student.q_iteration(cleaning_robot, 0.5, eps=1.3)
-    expect_close(got, expected, function="q_iteration",
+    expect_close(got, expected, labels=state_action, function="q_iteration",
                  case="the cleaning robot, γ = 0.5, eps = 1.3",
                  what="Q₃: the first ℓ with ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ eps is ℓ = 2, so Q₃ is returned",
                  mistakes=[Mistake("returned Q_ℓ instead of Q_{ℓ+1} when stopping",
@@ -108,7 +110,8 @@ def test_q_iteration_stopping_rule(student, reference, cleaning_robot, random_ca
     for eps in (0.5, 0.05):
         expected = reference.q_iteration(case.mdp, case.gamma, eps=eps)
         got = student.q_iteration(case.mdp, case.gamma, eps=eps)
-        expect_close(got, expected, function="q_iteration", case=f"{case.label}, eps = {eps}",
+        expect_close(got, expected, labels=state_action,
+                     function="q_iteration", case=f"{case.label}, eps = {eps}",
                      atol=1e-6, what="the iterate where the stopping rule first holds")
 
 

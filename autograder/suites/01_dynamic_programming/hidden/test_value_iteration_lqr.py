@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from autograder.feedback import Mistake, as_array, as_float, expect_close, fail
+from autograder.feedback import Mistake, as_array, as_float, expect_close, fail, state
 
 pytestmark = pytest.mark.timeout(20)
 
@@ -26,7 +26,8 @@ def test_value_iteration_random_stochastic_mdps(student, random_cases, dp, each)
         V, h = split_pair(student.value_iteration(case.mdp, case.gamma), "value_iteration",
                           case.label)
         rho = dp.backup(case.mdp, np.zeros(S), 0.0)
-        expect_close(V, target.max(axis=1), function="value_iteration", case=case.label,
+        expect_close(V, target.max(axis=1), labels=state,
+                     function="value_iteration", case=case.label,
                      atol=1e-5, rtol=1e-6, what="V*(x), shape (S,)",
                      mistakes=[Mistake("stopped after one update (V₁ = max_u ρ(x, u))",
                                        rho.max(axis=1)),
@@ -60,7 +61,7 @@ def test_value_iteration_stopping_rule(student, reference, recycling_robot):
         expected, _ = reference.value_iteration(recycling_robot, 0.9, max_iters=max_iters)
         V, _ = split_pair(student.value_iteration(recycling_robot, 0.9, max_iters=max_iters),
                           "value_iteration", "the recycling robot")
-        expect_close(V, expected, function="value_iteration",
+        expect_close(V, expected, labels=state, function="value_iteration",
                      case=f"the recycling robot, γ = 0.9, max_iters = {max_iters}",
                      what=f"V_{max_iters}, the iterate after {max_iters} updates")
 

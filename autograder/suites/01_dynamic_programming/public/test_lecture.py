@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 
 import envs  # noqa: F401 - registers the course environments
-from autograder.feedback import as_array, as_float, expect_close, expect_equal_ints, fail
+from autograder.feedback import (
+    Mistake,
+    as_array,
+    as_float,
+    expect_close,
+    expect_equal_ints,
+    fail,
+    subscript,
+)
 
 pytestmark = pytest.mark.timeout(20)
 
@@ -67,11 +75,21 @@ def policy_text(h) -> str:
 def test_q_iteration_step_reproduces_lecture_table(student):
     """Do backups from Q₀ = 0 reproduce the lecture's Q₁ … Q₅ on the cleaning robot?"""
     mdp = cleaning_robot()
+    rho = np.einsum("xuy,xuy->xu", mdp.P, mdp.R)
     Q = LECTURE_Q[0]
     for ell in range(1, 6):
         got = student.q_iteration_step(mdp, Q, GAMMA)
+        after = np.einsum("xuy,y->xu", mdp.P, Q.max(axis=1))  # Σ_x' P max_u' Q(x', u')
+        mistakes = [
+            Mistake("γ is missing from the backup", rho + after),
+            Mistake("min instead of max over the next actions u'",
+                    rho + GAMMA * np.einsum("xuy,y->xu", mdp.P, Q.min(axis=1))),
+            Mistake("the backup uses Q(x, u) of the current state instead of max_u' Q(x', u')",
+                    rho + GAMMA * Q),
+        ]
         expect_close(got, LECTURE_Q[ell], function="q_iteration_step",
-                     case=f"the cleaning robot, γ = 0.5, Q{ell} from the lecture's Q{ell - 1}",
+                     case=f"the cleaning robot, γ = 0.5, Q{subscript(ell)} from the lecture's "
+                     f"Q{subscript(ell - 1)}", mistakes=mistakes,
                      what="Q(x, u), one value per state and action (6, 2)", labels=xu)
         Q = LECTURE_Q[ell]  # continue from the lecture's iterate, not from a wrong one
 
@@ -179,4 +197,6 @@ def test_discounted_riccati_solves_the_equation(student):
                  "right-hand side Aᵀ(γY − γ²YB(γBᵀYB + R)⁻¹BᵀY)A + Q of the equation",
                  atol=1e-6, rtol=1e-6, what="Y (2, 2)")
     expect_close(K, gamma * gain @ A, function="discounted_riccati",
-                 case=case + ": K against γ(γBᵀYB + R)⁻¹BᵀYA", atol=1e-6, what="K (1, 2)")
+                 case=case + ": K against γ(γBᵀYB + R)⁻¹BᵀYA", atol=1e-6, what="K (1, 2)",
+                 mistakes=[Mistake("K has the wrong sign: h*(x) = −Kx", -gamma * gain @ A),
+                           Mistake("K is missing the factor γ in front", gain @ A)])
