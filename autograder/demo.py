@@ -29,7 +29,9 @@ def run_demo(isolation: str = "auto") -> int:
         score = f"{result.score:g} / {result.max_score:g}"
         print(f"{assignment:<26} {kind:<9} {score:>13} {seconds:8.1f}  {result.isolation}")
         if kind == "solution" and result.score < result.max_score:
-            problems.append(f"the {assignment} solution lost points")
+            lost = [c for c in result.cases if c.status != "passed"][:3]
+            problems.append(f"the {assignment} solution lost points: "
+                            + "; ".join(c.message.splitlines()[0] for c in lost))
         if kind == "student" and result.score > 0:
             problems.append(f"the {assignment} student notebook scored above zero")
         problems.extend(result.errors)

@@ -51,6 +51,9 @@ class Isolation:
 
     mode: str = "auto"  # "auto": bubblewrap where installed; "bwrap"; "none"
     hide: tuple[str, ...] = field(default_factory=tuple)
+    #: paths the process needs to read (its interpreter, its code) even if they lie under the
+    #: private /tmp
+    expose: tuple[str, ...] = field(default_factory=tuple)
 
     def resolved(self) -> str:
         if self.mode == "auto":
@@ -90,6 +93,17 @@ def _bwrap_base(scratch: str) -> list[str]:
         "--die-with-parent", "--new-session",
         "--chdir", "/tmp",
     ]
+
+
+def _under_private_dirs(paths: tuple[str, ...]) -> list[str]:
+    """The existing paths among ``paths`` that the sandbox's own /tmp or /dev/shm would hide."""
+    found = []
+    for path in paths:
+        resolved = Path(path).resolve()
+        if resolved.exists() and resolved.parts[1:2] in (("tmp",), ("dev",)):
+            if not any(resolved.is_relative_to(p) for p in map(Path, found)):
+                found.append(str(resolved))
+    return sorted(found, key=len)
 
 
 def become_subreaper() -> None:
@@ -143,6 +157,8 @@ class Sandboxed:
         self.isolation = isolation.resolved()
         if self.isolation == "bwrap":
             hidden = []
+            for path in _under_private_dirs(isolation.expose):
+                hidden += ["--ro-bind", path, path]
             for path in isolation.hide:
                 if Path(path).is_dir():
                     hidden += ["--tmpfs", str(Path(path).resolve())]

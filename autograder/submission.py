@@ -13,13 +13,15 @@ import os
 import select
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from autograder import boundary
 from autograder.notebook import NotebookError, Plan, plan, read_notebook
 from autograder.sandbox import Isolation, Limits, Sandboxed
+
+REPO = Path(__file__).resolve().parent.parent
 
 
 @dataclass(frozen=True)
@@ -95,7 +97,9 @@ class Submission:
         self.path = Path(path)
         self.label = label
         self.limits = limits or Limits()
-        self.isolation = isolation or Isolation()
+        isolation = isolation or Isolation()
+        code = (str(REPO), sys.prefix, sys.base_prefix, *[p for p in sys.path if p])
+        self.isolation = replace(isolation, expose=isolation.expose + code)
         self.timeouts = timeouts or Timeouts()
         self.broken: str | None = None
         self.plan: Plan | None = None
@@ -132,7 +136,7 @@ class Submission:
             "OPENBLAS_NUM_THREADS": "1",
             "MKL_NUM_THREADS": "1",
             "LANG": "C.UTF-8",
-            "PYTHONPATH": str(Path(__file__).resolve().parent.parent),
+            "PYTHONPATH": str(REPO),
         }
         for name in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "VIRTUAL_ENV"):
             if name in os.environ:

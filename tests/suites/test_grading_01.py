@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -135,3 +136,25 @@ def test_readme_points_table_matches_the_suites():
 def test_scores_by_function_of_the_solution(solution_results):
     """Does each function of the solution earn exactly the points the suites give it?"""
     assert scores_by_function(solution_results) == function_points("01_dynamic_programming")
+
+
+def test_grading_works_from_a_checkout_under_tmp(tmp_path: Path):
+    """Under the sandbox's private /tmp, can a checkout that lives in /tmp still be graded?"""
+    files = subprocess.run(["git", "ls-files", "-z"], capture_output=True, cwd=REPO,
+                           check=True).stdout.decode().split("\0")
+    checkout = tmp_path / "checkout"
+    for name in filter(None, files):
+        source = REPO / name
+        if source.is_file():
+            target = checkout / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(source.read_bytes())
+    notebook = checkout / "solutions" / "01_dynamic_programming" / SOLUTION_01.name
+    out = tmp_path / "r.json"
+    run = subprocess.run([sys.executable, "-m", "autograder.cli", "grade", str(notebook),
+                          "--format", "gradescope", "--out", str(out)],
+                         capture_output=True, text=True, cwd=checkout,
+                         env={**os.environ, "PYTHONPATH": str(checkout)})
+    assert run.returncode == 0, run.stdout + run.stderr
+    results = json.loads(out.read_text())
+    assert results["score"] == 20, [t["output"] for t in results["tests"] if t["output"]]
