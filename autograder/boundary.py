@@ -112,7 +112,9 @@ class Handle:
 
 
 def encode_array(array: np.ndarray) -> dict:
-    array = np.ascontiguousarray(array)
+    array = np.asarray(array)  # tobytes() below is C-ordered whatever the strides
+    if array.dtype.kind in "fc" and array.dtype.itemsize > {"f": 8, "c": 16}[array.dtype.kind]:
+        array = array.astype(np.float64 if array.dtype.kind == "f" else np.complex128)
     if array.dtype.kind not in _ARRAY_KINDS:
         raise BoundaryError(f"arrays of dtype {array.dtype} cannot cross; only numeric arrays can")
     return {
@@ -135,7 +137,10 @@ def encode(value: Any, *, keep=None, _depth: int = 0) -> Any:
     if value is None or type(value) in (bool, int, float, str):
         return value
     if isinstance(value, np.generic) and value.dtype.kind in _ARRAY_KINDS:
-        return _encode_scalar(value.item())
+        kind = value.dtype.kind
+        if kind == "c":
+            return encode_array(np.asarray(value))
+        return {"b": bool, "i": int, "u": int, "f": float}[kind](value)
     # Subclasses of the plain types cross as the plain type.
     for plain in (bool, int, float, str):
         if isinstance(value, plain):
@@ -172,12 +177,6 @@ def encode(value: Any, *, keep=None, _depth: int = 0) -> Any:
             ],
         }
     return _keep(value, keep)
-
-
-def _encode_scalar(value: Any) -> Any:
-    if isinstance(value, complex):
-        return encode_array(np.asarray(value))
-    return value
 
 
 def _encode_spec(spec: Any, keep, depth: int) -> dict:
@@ -230,7 +229,7 @@ def loads(body: bytes) -> Any:
     """Parse one message body: JSON and nothing else."""
     try:
         return json.loads(body.decode("utf-8"), parse_constant=_parse_constant)
-    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
+    except (ValueError, RecursionError) as error:  # JSONDecodeError and UnicodeDecodeError too
         raise BoundaryError(f"malformed message: {error}") from None
 
 
@@ -256,7 +255,7 @@ def decode_array(node: Any) -> np.ndarray:
         raise BoundaryError(f"arrays of dtype {dtype} cannot cross")
     if not isinstance(shape, list) or len(shape) > 32:
         raise BoundaryError("malformed array shape")
-    if not all(type(n) is int and 0 <= n for n in shape):
+    if not all(type(n) is int and 0 <= n <= MAX_NODES * 64 for n in shape):
         raise BoundaryError("malformed array shape")
     if not isinstance(data, str):
         raise BoundaryError("malformed array data")
@@ -318,8 +317,8 @@ def _decode(node: Any, make_handle, depth: int, budget: list[int]) -> Any:
                 hash(key)
             except TypeError:
                 raise BoundaryError("a dict key is unhashable") from None
-            if isinstance(key, Handle):
-                raise BoundaryError("a dict key cannot be a handle")
+            if _holds_handle(key):
+                raise BoundaryError("a dict key cannot hold a handle")
             result[key] = _decode(pair[1], make_handle, depth + 1, budget)
         return result
     if tag == "handle":
@@ -330,6 +329,14 @@ def _decode(node: Any, make_handle, depth: int, budget: list[int]) -> Any:
             raise BoundaryError("a handle cannot cross here")
         return make_handle(node["id"], type_name[:100])
     raise BoundaryError(f"unknown value tag {str(tag)[:40]!r}")
+
+
+def _holds_handle(value: Any) -> bool:
+    if isinstance(value, Handle):
+        return True
+    if isinstance(value, tuple | frozenset):
+        return any(_holds_handle(v) for v in value)
+    return False
 
 
 # ----------------------------------------------------------------------------------------

@@ -38,6 +38,15 @@ class Worker:
     def send(self, message: dict) -> None:
         self._responses.write(boundary.dumps(message))
 
+    def reply(self, message: dict) -> None:
+        """Send a call's reply; a value that cannot be framed becomes an error reply."""
+        try:
+            frame = boundary.dumps(message)
+        except (TypeError, ValueError, boundary.BoundaryError) as error:
+            frame = boundary.dumps({"ok": False, "error": {
+                "type": "BoundaryError", "message": f"the value cannot cross: {error}"}})
+        self._responses.write(frame)
+
     def receive(self) -> dict | None:
         header = self._read_exactly(4)
         if header is None:
@@ -60,10 +69,8 @@ class Worker:
             op = request.get("op")
             if op == "run":
                 self.run_cells(request["cells"])
-            elif op == "call":
-                self.send(self.call(request))
-            elif op == "call_handle":
-                self.send(self.call(request, handle=True))
+            elif op in ("call", "call_handle"):
+                self.reply(self.call(request, handle=op == "call_handle"))
             elif op == "bye":
                 return
             else:

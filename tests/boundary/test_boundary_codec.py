@@ -344,10 +344,6 @@ def test_hostile_arrays_are_refused(node):
         decode_from_worker([1, {"$": "tuple", "v": [node]}])
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=(
-    "boundary.decode_array: a shape with a zero dimension passes the size check "
-    "(0 elements == 0 bytes), then numpy's reshape raises a plain ValueError for a huge "
-    "other dimension"))
 @pytest.mark.parametrize("shape", [[0, 2**63], [0, 2**40, 2**40]], ids=str)
 def test_empty_array_with_huge_dimension_is_refused(shape):
     """Is an empty array whose other dimensions are absurdly large refused with BoundaryError?"""
@@ -536,10 +532,6 @@ def test_malformed_bodies_are_refused(body: bytes):
         loads(body)
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=(
-    "boundary.loads catches UnicodeDecodeError, JSONDecodeError and RecursionError but not "
-    "the plain ValueError json raises for an integer literal over sys.int_info's "
-    "4300-digit limit"))
 def test_integer_literal_too_long_is_refused():
     """Is a JSON integer longer than Python will convert refused with BoundaryError?"""
     try:
