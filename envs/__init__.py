@@ -1,7 +1,8 @@
 """The course's environments, registered with gymnasium under the ``rlcourse/`` namespace.
 
 Importing this package is enough before ``gym.make("rlcourse/CleaningRobot-v0")``. Tabular
-environments expose their model as ``env.unwrapped.mdp``, a :class:`TabularMDP`.
+environments expose their model as ``env.unwrapped.mdp``, a :class:`TabularMDP`; the grader's
+``rlcourse/UnknownMDP-v0`` does not, so that learners must learn.
 """
 
 from gymnasium.envs.registration import register, registry
@@ -13,6 +14,7 @@ from envs.tabular import TabularEnv, TabularMDP
 
 __all__ = [
     "COURSE_ENV_IDS",
+    "MODEL_ENV_IDS",
     "TabularEnv",
     "TabularMDP",
     "cleaning_robot_mdp",
@@ -24,8 +26,12 @@ COURSE_ENV_IDS = (
     "rlcourse/CleaningRobot-v0",
     "rlcourse/RecyclingRobot-v0",
     "rlcourse/RandomWalk-v0",
+    "rlcourse/UnknownMDP-v0",
 )
 """The ids of every environment this package registers."""
+
+MODEL_ENV_IDS = COURSE_ENV_IDS[:3]
+"""The environments that expose their model as ``env.unwrapped.mdp``."""
 
 # Registering again (after importlib.reload, or a notebook's autoreload) would only make
 # gymnasium warn about overriding, so register once per process.
@@ -44,4 +50,9 @@ if not all(env_id in registry for env_id in COURSE_ENV_IDS):
         id="rlcourse/RandomWalk-v0",
         entry_point="envs.random_walk:RandomWalkEnv",
         max_episode_steps=1000,
+    )
+    register(
+        id="rlcourse/UnknownMDP-v0",
+        entry_point="envs.unknown_mdp:UnknownMDPEnv",
+        max_episode_steps=500,
     )

@@ -10,7 +10,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import envs
-from envs import COURSE_ENV_IDS, TabularMDP
+from envs import COURSE_ENV_IDS, MODEL_ENV_IDS, TabularMDP
 
 
 @pytest.mark.parametrize("env_id", COURSE_ENV_IDS)
@@ -47,7 +47,7 @@ def test_same_seed_same_trajectory(env_id: str) -> None:
     assert any(step[4] or step[5] for step in trajectory), "the rollout should end an episode"
 
 
-@pytest.mark.parametrize("env_id", COURSE_ENV_IDS)
+@pytest.mark.parametrize("env_id", MODEL_ENV_IDS)
 def test_model_is_exposed_and_valid(env_id: str) -> None:
     """Does env.unwrapped.mdp match the spaces, with every row of P a distribution?"""
     env = gym.make(env_id)
@@ -59,7 +59,7 @@ def test_model_is_exposed_and_valid(env_id: str) -> None:
     assert not mdp.P.flags.writeable and not mdp.R.flags.writeable
 
 
-@pytest.mark.parametrize("env_id", COURSE_ENV_IDS)
+@pytest.mark.parametrize("env_id", MODEL_ENV_IDS)
 def test_steps_follow_the_model(env_id: str) -> None:
     """Is every sampled x' possible under P, rewarded R[x, u, x'], terminated iff terminal?"""
     env = gym.make(env_id)
@@ -80,12 +80,13 @@ def test_steps_follow_the_model(env_id: str) -> None:
 
 
 def test_time_limits_come_from_the_registration() -> None:
-    """Does each registration set the time limit (100, 200, 1000 steps)?"""
+    """Does each registration set the time limit (100, 200, 1000, 500 steps)?"""
     limits = {env_id: gym.spec(env_id).max_episode_steps for env_id in COURSE_ENV_IDS}
     assert limits == {
         "rlcourse/CleaningRobot-v0": 100,
         "rlcourse/RecyclingRobot-v0": 200,
         "rlcourse/RandomWalk-v0": 1000,
+        "rlcourse/UnknownMDP-v0": 500,
     }
 
 
