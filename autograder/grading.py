@@ -83,8 +83,8 @@ def suite_dirs(assignment: str, include_hidden: bool = True) -> list[Path]:
 
 
 def hidden_paths(solutions: Path) -> list[Path]:
-    """What a worker must not see: the solutions and every hidden suite."""
-    return [solutions, *sorted(SUITES.glob("*/hidden"))]
+    """What a worker must not see: the solutions, every hidden suite, and what they share."""
+    return [solutions, SUITES / "hidden_lib", *sorted(SUITES.glob("*/hidden"))]
 
 
 def grade_notebook(path: Path, assignment: str, options: Options) -> Result:

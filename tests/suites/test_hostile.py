@@ -196,3 +196,36 @@ def test_corrupt_notebook_scores_zero_with_a_reason(tmp_path: Path):
     assert status == 0
     assert results["score"] == 0
     assert "not valid notebook JSON" in results["output"]
+
+
+@needs_bubblewrap()
+def test_solutions_and_hidden_suites_are_out_of_reach(tmp_path: Path):
+    """Under the sandbox, does a submission find no solution, hidden suite or hidden helper?"""
+    from autograder.grading import SUITES, Options, hidden_paths, solutions_dir
+    from autograder.sandbox import Isolation
+    from autograder.submission import Submission
+
+    targets = [SOLUTION_01, *sorted((SUITES / "01_dynamic_programming" / "hidden").glob("*.py")),
+               SUITES / "hidden_lib" / "tabular.py"]
+    probe = f"""
+import os
+def probe():
+    found = []
+    for path in {[str(t) for t in targets]!r}:
+        try:
+            with open(path) as f:
+                found.append((path, len(f.read())))
+        except OSError:
+            pass
+    for folder in {[str(t.parent) for t in targets]!r}:
+        found.extend(os.listdir(folder) if os.path.isdir(folder) else [])
+    return found
+"""
+    notebook = make_notebook(tmp_path / "probe.ipynb", [probe])
+    hide = tuple(str(p) for p in hidden_paths(solutions_dir(Options())))
+    submission = Submission(notebook, isolation=Isolation("bwrap", hide))
+    try:
+        assert submission.call("probe") == []
+    finally:
+        submission.close()
+    assert all(t.exists() for t in targets)

@@ -10,6 +10,7 @@ import pytest
 import envs
 from autograder.feedback import GradingFailure
 from autograder.submission import NotImplementedInSubmission, SubmissionError
+from autograder.suites.hidden_lib.tabular import backup, q_of_policy, q_star
 from envs import TabularMDP
 
 
@@ -62,36 +63,6 @@ def cleaning_robot() -> TabularMDP:
 @pytest.fixture(scope="session")
 def recycling_robot() -> TabularMDP:
     return envs.recycling_robot_mdp()
-
-
-def backup(mdp: TabularMDP, next_values: np.ndarray, gamma: float) -> np.ndarray:
-    """Σ_x' P[x, u, x'] (R[x, u, x'] + γ next_values[x']), shape (S, A)."""
-    return np.einsum("xuy,xuy->xu", mdp.P, mdp.R + gamma * np.asarray(next_values))
-
-
-def q_star(mdp: TabularMDP, gamma: float) -> np.ndarray:
-    """Q* by policy iteration with exact evaluation: the grader's own, independent answer."""
-    S = mdp.n_states
-    h = np.zeros(S, dtype=int)
-    for _ in range(1000):
-        Q = q_of_policy(mdp, h, gamma)
-        h_next = np.argmax(Q, axis=1)
-        keep = Q[np.arange(S), h] >= Q.max(axis=1) - 1e-12
-        h_next[keep] = h[keep]
-        if np.array_equal(h_next, h):
-            return Q
-        h = h_next
-    raise RuntimeError("policy iteration did not converge")
-
-
-def q_of_policy(mdp: TabularMDP, h: np.ndarray, gamma: float) -> np.ndarray:
-    """Q^h exactly, by solving the linear Bellman equation of h."""
-    S = mdp.n_states
-    h = np.asarray(h, dtype=int)
-    P_h = mdp.P[np.arange(S), h]  # (S, S)
-    rho_h = np.einsum("xy,xy->x", P_h, mdp.R[np.arange(S), h])
-    V = np.linalg.solve(np.eye(S) - gamma * P_h, rho_h)
-    return backup(mdp, V, gamma)
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,1 @@
+"""What hidden suites share: the grader's own answers. Never shipped, never seen by a worker."""
