@@ -153,6 +153,8 @@ def encode(value: Any, *, keep=None, _depth: int = 0) -> Any:
         return _keep(value, keep)
     if _is_torch_tensor(value):
         return encode_array(value.detach().cpu().numpy())
+    if isinstance(value, Handle):
+        return {"$": "handle", "id": value.id, "type": value.type_name}
     if isinstance(value, Env | Rng | Tensor | Control):
         return _encode_spec(value, keep, _depth)
     if _is_tabular_mdp(value):

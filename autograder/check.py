@@ -39,16 +39,17 @@ class Kernel:
         return build_spec(tag, node, self._handles)
 
     def call(self, name: str, args: tuple, kwargs: dict, *, timeout: float | None = None,
-             grad: list[str] | None = None) -> Any:
+             grad: list[str] | None = None, keep: bool = False) -> Any:
         target = self.namespace.get(name)
         if target is None:
             raise MissingFunction(f"{name} is not defined here yet: run the cell that defines it")
-        return self._call(name, target, args, kwargs, grad)
+        return self._call(name, target, args, kwargs, grad, keep)
 
     def call_handle(self, handle: boundary.Handle, args: tuple, kwargs: dict) -> Any:
         return self._call(handle.type_name, self._handles[handle.id], args, kwargs, None)
 
-    def _call(self, name: str, target: Any, args: tuple, kwargs: dict, grad) -> Any:
+    def _call(self, name: str, target: Any, args: tuple, kwargs: dict, grad,
+              keep: bool = False) -> Any:
         tensors: dict = {}
         live_args = boundary.decode_from_grader(boundary.encode(list(args)), build=self._build)
         live_kwargs = decode_kwargs(boundary.encode(dict(kwargs)), self._build, tensors)
@@ -61,7 +62,7 @@ class Kernel:
         except Exception as error:  # noqa: BLE001 - reported like the grader reports it
             info = describe(error)
             raise StudentError(name, info["type"], info["message"], info["traceback"]) from None
-        encoded = boundary.encode(value, keep=self._keep)
+        encoded = self._keep(value) if keep else boundary.encode(value, keep=self._keep)
         return boundary.decode_from_worker(
             encoded, make_handle=lambda i, t: boundary.Handle(self, i, t, 0))
 

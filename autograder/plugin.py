@@ -82,6 +82,14 @@ class Caller:
         call.__name__ = name
         return call
 
+    def keep(self, name: str):
+        """``caller.keep("fn")(*args)``: call, but leave the value in the worker as a handle."""
+
+        def call(*args, **kwargs):
+            return self._backend.call(name, args, kwargs, timeout=self._timeout, keep=True)
+
+        return call
+
     def call_with_grad(self, name: str, *args, wrt: list[str], **kwargs) -> tuple[float, dict]:
         """Call a function returning a torch scalar; also get its gradients w.r.t. ``wrt``."""
         return self._backend.call(name, args, kwargs, timeout=self._timeout, grad=list(wrt))

@@ -330,18 +330,31 @@ class Submission:
     # -- calls -----------------------------------------------------------------------------
 
     def call(self, name: str, args: tuple = (), kwargs: dict | None = None, *,
-             timeout: float | None = None, grad: list[str] | None = None) -> Any:
-        """Call the notebook's ``name`` in the worker and return the value it returned."""
+             timeout: float | None = None, grad: list[str] | None = None,
+             keep: bool = False) -> Any:
+        """Call the notebook's ``name`` in the worker and return the value it returned.
+
+        With ``keep``, the value stays in the worker and a :class:`~autograder.boundary.Handle`
+        comes back: pass it to later calls instead of sending a large value again.
+        """
         if name in self.failed_functions:
             raise type(self.failed_functions[name])(
                 f"{self.failed_functions[name]} (on an earlier test; its remaining tests were "
                 "not run)")
         self.ready()
+        self._check_handles(args, kwargs)
         request = {"op": "call", "name": name,
                    "args": boundary.encode(list(args)),
                    "kwargs": boundary.encode(dict(kwargs or {})),
-                   "grad": grad}
+                   "grad": grad, "keep": keep}
         return self._exchange(name, request, timeout)
+
+    def _check_handles(self, args: tuple, kwargs: dict | None) -> None:
+        for value in (*args, *(kwargs or {}).values()):
+            if isinstance(value, boundary.Handle) and (
+                    value._owner is not self or value.generation != self.generation):
+                raise WorkerCrashed(f"the {value.type_name} passed in is gone: it was kept by "
+                                    "another worker, or its worker was stopped")
 
     def call_handle(self, handle: boundary.Handle, args: tuple, kwargs: dict,
                     timeout: float | None = None) -> Any:

@@ -163,6 +163,8 @@ class Worker:
             if isinstance(error, SystemExit | KeyboardInterrupt):
                 error = RuntimeError(f"the function raised {type(error).__name__}")
             return {"ok": False, "error": describe(error)}
+        if request.get("keep"):
+            return {"ok": True, "value": self._keep(value)}
         try:
             return {"ok": True, "value": boundary.encode(value, keep=self._keep)}
         except Exception as error:  # noqa: BLE001
