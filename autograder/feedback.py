@@ -71,6 +71,15 @@ def as_array(value: Any, *, function: str, case: str, shape: tuple[int, ...] | N
     return array.astype(np.float64)
 
 
+def as_sequence(value: Any, *, function: str, case: str, what: str) -> list:
+    """``value`` as a list of its entries: a list, a tuple, or an array along its first axis."""
+    if isinstance(value, list | tuple):
+        return list(value)
+    if isinstance(value, np.ndarray) and value.ndim >= 1:
+        return list(value)
+    raise fail(function, case, f"returned {_describe(value)}, expected {what}")
+
+
 def as_float(value: Any, *, function: str, case: str, what: str = "a number") -> float:
     array = as_array(value, function=function, case=case, what=what)
     if array.size != 1:

@@ -539,6 +539,40 @@ _POLICY_EVALUATION = (
 
 _POLICY_ITERATION = (
     Variant(
+        name="policy_iteration_policies_as_2d_array",
+        function="policy_iteration",
+        correct=True,
+        source=_cell(
+            """
+            import numpy as np
+
+
+            def policy_iteration(mdp, gamma, h0, eps=1e-8, max_iters=1000):
+                # The policies come back as one (L + 1, S) array rather than a list.
+                S = mdp.P.shape[0]
+                states = np.arange(S)
+                h = np.array(h0, dtype=np.int64)
+                history = [h.copy()]
+                for _ in range(max_iters):
+                    Q = np.zeros(mdp.P.shape[:2])
+                    for _ in range(100_000):
+                        Q_next = np.einsum("xuy,xuy->xu", mdp.P, mdp.R + gamma * Q[states, h])
+                        done = np.max(np.abs(Q_next - Q)) <= eps
+                        Q = Q_next
+                        if done:
+                            break
+                    h_next = Q.argmax(axis=1)
+                    keep = Q[states, h] >= Q.max(axis=1) - 1e-9
+                    h_next[keep] = h[keep]
+                    if np.array_equal(h_next, h):
+                        return h, Q, np.stack(history)
+                    h = h_next
+                    history.append(h.copy())
+                return h, Q, np.stack(history)
+            """
+        ),
+    ),
+    Variant(
         name="policy_iteration_loops_last_maximiser_lists",
         function="policy_iteration",
         correct=True,

@@ -3,7 +3,15 @@
 import numpy as np
 import pytest
 
-from autograder.feedback import GradingFailure, Mistake, as_array, expect_close, fail, state_action
+from autograder.feedback import (
+    GradingFailure,
+    Mistake,
+    as_array,
+    as_sequence,
+    expect_close,
+    fail,
+    state_action,
+)
 from envs import TabularMDP
 
 pytestmark = pytest.mark.timeout(20)
@@ -70,10 +78,12 @@ def check_policy_iteration(student, dp, mdp, gamma, h0, label):
                  what="h, one action index per state")
     Q = as_array(result[1], function="policy_iteration", case=label, shape=(S, A),
                  what="Q^h, shape (S, A)")
-    if not isinstance(result[2], list | tuple) or not result[2]:
+    listed = as_sequence(result[2], function="policy_iteration", case=label,
+                         what="policies, a list [h₀, …, h_L]")
+    if not listed:
         raise fail("policy_iteration", label, "policies should be a non-empty list [h₀, …, h_L]")
     policies = [as_array(p, function="policy_iteration", case=label, shape=(S,), integer=True,
-                         what="each policy in the list") for p in result[2]]
+                         what="each policy in the list") for p in listed]
     live = ~mdp.terminal
     if not np.array_equal(policies[0][live], np.asarray(h0)[live]):
         raise fail("policy_iteration", label, "policies[0] should be h₀")
@@ -105,7 +115,11 @@ def check_policy_iteration(student, dp, mdp, gamma, h0, label):
 @pytest.mark.function("policy_iteration")
 @pytest.mark.points(1.5)
 def test_policy_iteration_random_stochastic_mdps(student, reference, random_cases, dp, each):
-    """On random stochastic MDPs, is h optimal, Q = Q^h, and the sequence of policies right?"""
+    """On random stochastic MDPs, is h optimal, Q = Q^h, and the sequence of policies right?
+
+    Along every sequence, the best action of each state leads the second best by more than
+    1e-3, so evaluating each policy exactly or by iteration to eps gives the same sequence.
+    """
     rng = np.random.default_rng(9)
 
     def check(case):
@@ -114,8 +128,9 @@ def test_policy_iteration_random_stochastic_mdps(student, reference, random_case
         label = f"{case.label}, h₀ = {h0.tolist()}"
         _, _, policies = check_policy_iteration(student, dp, case.mdp, case.gamma, h0, label)
         _, _, expected = reference.policy_iteration(case.mdp, case.gamma, h0)
-        got = [p.tolist() for p in policies]
-        want = [np.asarray(p).tolist() for p in expected]
+        live = ~case.mdp.terminal  # policy comparisons exclude terminal states
+        got = [p[live].tolist() for p in policies]
+        want = [np.asarray(p)[live].tolist() for p in expected]
         if got != want:
             raise GradingFailure(
                 f"policy_iteration on {label}: expected the policies {want}, got {got}; each "

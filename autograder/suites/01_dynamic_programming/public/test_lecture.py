@@ -12,6 +12,7 @@ from autograder.feedback import (
     Mistake,
     as_array,
     as_float,
+    as_sequence,
     expect_close,
     expect_equal_ints,
     fail,
@@ -132,8 +133,8 @@ def test_policy_iteration_lecture_sequence(student):
     if not isinstance(result, tuple | list) or len(result) != 3:
         raise fail("policy_iteration", case, "expected a tuple (h, Q, policies)")
     h, Q, policies = result
-    if not isinstance(policies, list | tuple):
-        raise fail("policy_iteration", case, "policies should be a list [h₀, h₁, …, h_L]")
+    policies = as_sequence(policies, function="policy_iteration", case=case,
+                           what="policies, a list [h₀, h₁, …, h_L]")
     expected = [policy_text(p) for p in LECTURE_POLICIES]
     got = [policy_text(as_array(p, function="policy_iteration", case=case, shape=(6,),
                                 what="each policy: one action index per state (6,)",
