@@ -303,6 +303,9 @@ class Grading(Collector):
     def result(self) -> Result:
         student = self.student
         notes = [student.broken] if student.broken else student.cell_notes()
+        if student.isolation_mode == "none":
+            notes.append("isolation reduced: without bubblewrap the submission ran in a "
+                         "separate, limited process that can still read what the grader can")
         if student.plan and student.plan.skipped:
             cells = ", ".join(map(str, student.plan.skipped))
             notes.append(f"cells tagged skip-grading were not run: {cells}")
