@@ -18,7 +18,8 @@ def main(argv: list[str] | None = None) -> int:
     grade.add_argument("--assignment", choices=ASSIGNMENTS)
     grade.add_argument("--select", metavar="FUNCTION",
                        help="grade only the tests of this function (matched exactly)")
-    grade.add_argument("--format", default="text", choices=("gradescope", "text"))
+    grade.add_argument("--format", default="text", choices=("gradescope", "junit", "github",
+                                                             "text"))
     grade.add_argument("--out", type=Path, help="write the report here instead of stdout")
     grade.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "none"),
                        help="bubblewrap where installed (auto), always, or never")
