@@ -28,6 +28,18 @@ def main(argv: list[str] | None = None) -> int:
     grade.add_argument("--cell-timeout", type=float, default=60.0,
                        help="seconds one cell may take")
 
+    klass = commands.add_parser(
+        "grade-class", help="grade SUBMISSIONS/<student>/...: a result file each, grades.csv")
+    klass.add_argument("submissions", type=Path)
+    klass.add_argument("--out", type=Path, required=True, help="the results folder")
+    klass.add_argument("--jobs", type=int, default=1, help="students graded at once")
+    klass.add_argument("--shard", metavar="K/N", help="grade only the K-th of N stable slices")
+    klass.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "none"))
+
+    merge = commands.add_parser("merge", help="combine shards' results into one grades.csv")
+    merge.add_argument("results", type=Path, nargs="+", help="the shards' results folders")
+    merge.add_argument("--out", type=Path, required=True)
+
     generate = commands.add_parser(
         "generate", help="regenerate assignments/ from solutions/ with nbgrader")
     generate.add_argument("--check", action="store_true",
@@ -40,8 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     demo.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "none"))
 
     args = parser.parse_args(argv)
-    return {"grade": _grade, "generate": _generate, "points": _points, "demo": _demo}[
-        args.command](args)
+    handlers = {"grade": _grade, "grade-class": _grade_class, "merge": _merge,
+                "generate": _generate, "points": _points, "demo": _demo}
+    return handlers[args.command](args)
 
 
 def _grade(args: argparse.Namespace) -> int:
@@ -65,6 +78,32 @@ def _grade(args: argparse.Namespace) -> int:
         for error in result.errors:
             print(f"autograder: {error}", file=sys.stderr)
         return 2
+    return 0
+
+
+def _grade_class(args: argparse.Namespace) -> int:
+    from autograder.classroom import grade_class, parse_shard
+    from autograder.grading import Options
+
+    if not args.submissions.is_dir():
+        print(f"autograder: {args.submissions} is not a folder of student folders",
+              file=sys.stderr)
+        return 2
+    try:
+        shard = parse_shard(args.shard) if args.shard else None
+    except ValueError as error:
+        print(f"autograder: {error}", file=sys.stderr)
+        return 2
+    graded = grade_class(args.submissions, args.out, jobs=args.jobs, shard=shard,
+                         options=Options(isolation=args.isolation))
+    print(f"graded {len(graded)} students; grades in {args.out / 'grades.csv'}")
+    return 0
+
+
+def _merge(args: argparse.Namespace) -> int:
+    from autograder.classroom import merge
+
+    print(f"merged into {merge(args.results, args.out)}")
     return 0
 
 

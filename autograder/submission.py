@@ -439,7 +439,7 @@ class Submission:
             for refused in report.refused:
                 notes.append(f"cell {index}: {refused} was refused (shell escapes and "
                              "package installs do not run while grading)")
-        return notes + self.notes
+        return self.notes + notes  # a stopped cell first: it explains the errors after it
 
 
 def _int(value: Any) -> int:
