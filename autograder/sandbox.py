@@ -2,9 +2,10 @@
 
 A sandboxed process is started
 
-- under bubblewrap where it is installed: the file system read-only, private ``/tmp`` (a
-  scratch folder of its own), the paths the caller names hidden behind empty folders, no
-  network, its own process namespace (when it ends, everything it started ends too);
+- under bubblewrap where it is installed: a root of its own holding only the system's
+  libraries and the paths the caller exposes (read-only), a private ``/tmp`` (a scratch
+  folder of its own), the paths the caller hides behind empty folders, no network, and its
+  own process namespace (when it ends, everything it started ends too);
 - with rlimits set before it runs: address space, file size, core dumps, open files;
 - in a session of its own, so that its whole process group can be killed.
 
@@ -51,8 +52,7 @@ class Isolation:
 
     mode: str = "auto"  # "auto": bubblewrap where installed; "bwrap"; "none"
     hide: tuple[str, ...] = field(default_factory=tuple)
-    #: paths the process needs to read (its interpreter, its code) even if they lie under the
-    #: private /tmp
+    #: what the process may read besides the system: its interpreter and its code
     expose: tuple[str, ...] = field(default_factory=tuple)
 
     def resolved(self) -> str:
@@ -72,7 +72,7 @@ def bubblewrap_works() -> bool:
         if path:
             try:
                 probe = subprocess.run(
-                    [path, *_bwrap_base("/tmp"), "true"],
+                    [path, *_bwrap_args("/tmp"), "true"],
                     capture_output=True, timeout=20,
                 )
                 ok = probe.returncode == 0
@@ -82,28 +82,57 @@ def bubblewrap_works() -> bool:
     return _bwrap_checked["ok"]
 
 
-def _bwrap_base(scratch: str) -> list[str]:
-    return [
-        "--ro-bind", "/", "/",
+# What every sandboxed Python needs from the system, read-only. Nothing else of the host's
+# file system is there: not the home folders, not other submissions, not the grader's files.
+SYSTEM_DIRS = ("/usr",)
+SYSTEM_LINKS = ("/bin", "/lib", "/lib64", "/sbin")
+SYSTEM_FILES = ("/etc/ld.so.cache", "/etc/ld.so.conf", "/etc/ld.so.conf.d", "/etc/localtime",
+                "/etc/passwd", "/etc/group", "/etc/nsswitch.conf", "/etc/alternatives",
+                "/etc/fonts", "/etc/mime.types", "/etc/os-release")
+
+
+def _bwrap_args(scratch: str, expose: tuple[str, ...] = (), hide: tuple[str, ...] = ()
+                ) -> list[str]:
+    """bubblewrap's arguments: a root of its own with only the system and ``expose`` in it."""
+    args = []
+    for path in SYSTEM_DIRS:
+        args += ["--ro-bind", path, path]
+    for path in SYSTEM_LINKS:
+        if os.path.islink(path):
+            args += ["--symlink", os.readlink(path), path]
+        elif os.path.isdir(path):
+            args += ["--ro-bind", path, path]
+    for path in SYSTEM_FILES:
+        args += ["--ro-bind-try", path, path]
+    args += [
         "--dev", "/dev",
         "--proc", "/proc",
         "--bind", scratch, "/tmp",
         "--tmpfs", "/dev/shm",
+    ]
+    for path in _existing(expose):
+        args += ["--ro-bind", path, path]
+    for path in hide:
+        resolved = Path(path).resolve()
+        if resolved.is_dir():
+            args += ["--tmpfs", str(resolved)]
+        elif resolved.exists():
+            args += ["--ro-bind", "/dev/null", str(resolved)]
+    return args + [
+        "--remount-ro", "/",  # the new root itself takes no writes: only /tmp and /dev/shm do
         "--unshare-pid", "--unshare-net", "--unshare-ipc", "--unshare-uts",
         "--die-with-parent", "--new-session",
         "--chdir", "/tmp",
     ]
 
 
-def _under_private_dirs(paths: tuple[str, ...]) -> list[str]:
-    """The existing paths among ``paths`` that the sandbox's own /tmp or /dev/shm would hide."""
-    found = []
-    for path in paths:
-        resolved = Path(path).resolve()
-        if resolved.exists() and resolved.parts[1:2] in (("tmp",), ("dev",)):
-            if not any(resolved.is_relative_to(p) for p in map(Path, found)):
-                found.append(str(resolved))
-    return sorted(found, key=len)
+def _existing(paths: tuple[str, ...]) -> list[str]:
+    """The existing paths among ``paths``, resolved, outermost first, without repeats."""
+    found: list[Path] = []
+    for resolved in sorted({Path(p).resolve() for p in paths if p}, key=lambda p: len(p.parts)):
+        if resolved.exists() and not any(resolved.is_relative_to(p) for p in found):
+            found.append(resolved)
+    return [str(p) for p in found]
 
 
 def become_subreaper() -> None:
@@ -156,15 +185,8 @@ class Sandboxed:
         os.chmod(self.scratch, 0o777)
         self.isolation = isolation.resolved()
         if self.isolation == "bwrap":
-            hidden = []
-            for path in _under_private_dirs(isolation.expose):
-                hidden += ["--ro-bind", path, path]
-            for path in isolation.hide:
-                if Path(path).is_dir():
-                    hidden += ["--tmpfs", str(Path(path).resolve())]
-                elif Path(path).exists():
-                    hidden += ["--ro-bind", "/dev/null", str(Path(path).resolve())]
-            command = [shutil.which("bwrap"), *_bwrap_base(self.scratch), *hidden, *command]
+            sandbox = _bwrap_args(self.scratch, isolation.expose, isolation.hide)
+            command = [shutil.which("bwrap"), *sandbox, *command]
             cwd = None
         else:
             cwd = self.scratch

@@ -98,7 +98,10 @@ class Submission:
         self.label = label
         self.limits = limits or Limits()
         isolation = isolation or Isolation()
-        code = (str(REPO), sys.prefix, sys.base_prefix, *[p for p in sys.path if p])
+        # The worker reads its interpreter, its packages and the course's code: envs/ and the
+        # grader (the hidden parts of which the grading room hides).
+        code = (str(REPO / "autograder"), str(REPO / "envs"), sys.prefix, sys.base_prefix,
+                *[p for p in sys.path if _installed_code(p)])
         self.isolation = replace(isolation, expose=isolation.expose + code)
         self.timeouts = timeouts or Timeouts()
         self.broken: str | None = None
@@ -440,6 +443,14 @@ class Submission:
                 notes.append(f"cell {index}: {refused} was refused (shell escapes and "
                              "package installs do not run while grading)")
         return self.notes + notes  # a stopped cell first: it explains the errors after it
+
+
+def _installed_code(path: str) -> bool:
+    """Whether a ``sys.path`` entry is installed code, not the checkout (exposed in parts)."""
+    if not path or not os.path.isdir(path):
+        return False
+    resolved = Path(path).resolve()
+    return not resolved.is_relative_to(REPO) or resolved.is_relative_to(Path(sys.prefix).resolve())
 
 
 def _int(value: Any) -> int:

@@ -229,3 +229,36 @@ def probe():
     finally:
         submission.close()
     assert all(t.exists() for t in targets)
+
+
+@needs_bubblewrap()
+def test_other_students_and_the_home_folder_are_out_of_reach(tmp_path: Path):
+    """Under the sandbox, is a file outside the course's code (another student's) unreadable?"""
+    import tempfile
+
+    from autograder.sandbox import Isolation
+    from autograder.submission import Submission
+
+    with tempfile.TemporaryDirectory(dir="/var/tmp") as other:
+        notebook_of_another = Path(other) / "bob" / "01_dynamic_programming.ipynb"
+        notebook_of_another.parent.mkdir()
+        notebook_of_another.write_text("bob's answers")
+        probe = f"""
+import os
+def probe():
+    seen = []
+    for path in ({str(notebook_of_another)!r}, os.path.expanduser("~root/.bash_history"),
+                 "/etc/shadow"):
+        seen.append(os.path.exists(path))
+    solutions = {str(SOLUTION_01.parent.parent)!r}
+    seen.append(bool(os.path.isdir(solutions) and os.listdir(solutions)))
+    return seen, sorted(os.listdir({str(SOLUTION_01.parent.parent.parent)!r}))
+"""
+        submission = Submission(make_notebook(tmp_path / "probe.ipynb", [probe]),
+                                isolation=Isolation("bwrap"))
+        try:
+            seen, repo = submission.call("probe")
+            assert seen == [False, False, False, False]
+            assert set(repo) <= {"autograder", "envs", ".venv"}  # the course's code only
+        finally:
+            submission.close()
