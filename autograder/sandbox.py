@@ -44,6 +44,7 @@ class Limits:
     flood_bytes: int = 32 * 2**20
     file_bytes: int = 256 * 2**20
     open_files: int = 1024
+    processes: int = 64
 
 
 @dataclass(frozen=True)
@@ -233,7 +234,11 @@ class Sandboxed:
     def _watch_memory(self) -> None:
         while self._watching and self.process.poll() is None:
             resident = 0
-            for process in self._tree():
+            tree = self._tree()
+            if len(tree) > self.limits.processes + 2:  # bubblewrap and its init come extra
+                self.kill("processes")
+                return
+            for process in tree:
                 try:
                     resident += process.memory_info().rss
                 except psutil.Error:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import select
+import signal
 import sys
 import time
 from dataclasses import dataclass, field, replace
@@ -322,10 +323,18 @@ class Submission:
             text = f"it used more than {self.limits.memory_bytes / 2**30:.1f} GiB of memory"
         elif reason == "output":
             text = f"it printed more than {self.limits.flood_bytes // 2**20} MiB of output"
+        elif reason == "processes":
+            text = f"it started more than {self.limits.processes} processes"
         else:
             code = box.process.returncode
             if code is not None and code < 0:
-                text = f"the process was killed by signal {-code}"
+                name = signal.Signals(-code).name if -code in signal.valid_signals() else "?"
+                text = f"the process was killed by signal {-code} ({name})"
+                if -code == signal.SIGKILL:
+                    text += ", perhaps by the system for running out of memory"
+            elif code is not None and code > 128 and code - 128 in signal.valid_signals():
+                text = (f"the process was killed by signal {code - 128} "
+                        f"({signal.Signals(code - 128).name})")
             else:
                 text = f"the process exited with status {code}"
         return WorkerCrashed(text)

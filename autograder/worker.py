@@ -119,6 +119,7 @@ class Worker:
     def run_cells(self, cells: list[dict]) -> None:
         if self.shell is None:
             self.start_shell()
+        seed_everything()
         for cell in cells:
             self._cell_index = cell["index"]
             self._refused = []
@@ -155,6 +156,7 @@ class Worker:
         except Exception as error:  # noqa: BLE001 - reported to the grader as data
             return {"ok": False, "error": {"type": "ProtocolError", "message": repr(error)}}
         try:
+            seed_everything()
             value = target(*args, **kwargs)
             grad = request.get("grad")
             if grad is not None:
@@ -224,6 +226,24 @@ def build_spec(tag: str, node: dict, handles: dict[int, Any]) -> Any:
     if tag == "handle":
         return handles[node["id"]]
     raise boundary.BoundaryError(f"unknown spec {tag!r}")
+
+
+GLOBAL_SEED = 0
+
+
+def seed_everything() -> None:
+    """Reset the global random generators, so that a call's result never depends on what ran
+    before it (nor on the order of the tests): Python's ``random``, numpy's and torch's."""
+    import random
+
+    import numpy as np
+
+    random.seed(GLOBAL_SEED)
+    np.random.seed(GLOBAL_SEED)
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.manual_seed(GLOBAL_SEED)
+        torch.set_num_threads(1)
 
 
 def decode_kwargs(node: Any, build, tensors: dict) -> dict:

@@ -262,3 +262,22 @@ def probe():
             assert set(repo) <= {"autograder", "envs", ".venv"}  # the course's code only
         finally:
             submission.close()
+
+
+def test_a_fork_bomb_is_stopped_and_the_rest_graded(tmp_path: Path):
+    """Is a cell that forks hundreds of processes stopped, reported, and the rest graded?"""
+    bomb = """
+import os
+for _ in range(400):
+    if os.fork() == 0:
+        os.execvp("sleep", ["sleep", "876000"])
+"""
+    notebook = make_notebook(tmp_path / "01_dynamic_programming.ipynb", [bomb], base=SOLUTION_01)
+    status, results, _ = grade(notebook)
+    assert status == 0
+    assert results["score"] == FULL
+    assert "processes" in results["output"]
+    time.sleep(0.5)
+    sleepers = [p for p in psutil.process_iter(["cmdline"])
+                if p.info["cmdline"] and p.info["cmdline"][-1] == "876000"]
+    assert sleepers == []
