@@ -7,6 +7,8 @@ back as a JSON file that only the grader's processes can reach.
 
 from __future__ import annotations
 
+import hashlib
+import importlib.metadata
 import os
 import subprocess
 import sys
@@ -49,27 +51,44 @@ def grade(path: str | Path, options: Options = Options()) -> Result:
     """Grade a notebook, or each assignment notebook in a folder."""
     path = Path(path)
     if path.is_dir():
-        notebooks = sorted(p for p in path.rglob("*.ipynb") if ".ipynb_checkpoints" not in p.parts)
-        found = [(nb, _assignment(nb, options)) for nb in notebooks]
-        found = [(nb, a) for nb, a in found if a is not None]
-        if not found:
-            raise GradingError(f"{path} holds no notebook of a known assignment")
-        result = Result(submission=str(path), assignment=None)
-        for notebook, assignment in found:
-            result.merge(grade_notebook(notebook, assignment, options))
-        return result
+        return _grade_folder(path, options)
     if not path.exists():
         raise GradingError(f"{path} does not exist")
-    assignment = _assignment(path, options)
+    declared = declared_assignment(path)
+    assignment = options.assignment or declared
     if assignment is None:
         raise GradingError(f"cannot tell which assignment {path.name} is: name it after the "
                            "assignment or pass --assignment")
-    return grade_notebook(path, assignment, options)
+    refuse = None
+    if options.assignment and declared and declared != options.assignment:
+        refuse = (f"{path.name} is the notebook of {declared}, not of {options.assignment}: "
+                  "it was not graded")
+    return grade_notebook(path, assignment, options, refuse=refuse)
 
 
-def _assignment(path: Path, options: Options) -> str | None:
-    if options.assignment:
-        return options.assignment
+def _grade_folder(path: Path, options: Options) -> Result:
+    files = sorted(p for p in path.rglob("*") if p.is_file()
+                   and ".ipynb_checkpoints" not in p.parts)
+    found = [(nb, declared_assignment(nb)) for nb in files if nb.suffix == ".ipynb"]
+    found = [(nb, a) for nb, a in found
+             if a is not None and (options.assignment is None or a == options.assignment)]
+    if not found:
+        raise GradingError(f"{path} holds no notebook of "
+                           f"{options.assignment or 'a known assignment'}")
+    result = Result(submission=str(path), assignment=None)
+    for notebook, assignment in found:
+        result.merge(grade_notebook(notebook, assignment, options))
+    graded = {nb for nb, _ in found}
+    ignored = [str(p.relative_to(path)) for p in files if p not in graded]
+    if ignored:
+        shown = ", ".join(ignored[:10]) + (f" and {len(ignored) - 10} more" if
+                                           len(ignored) > 10 else "")
+        result.notes.append(f"ignored (only the assignments' notebooks are graded): {shown}")
+    return result
+
+
+def declared_assignment(path: Path) -> str | None:
+    """The assignment a notebook says it is, by its metadata or else its file name."""
     try:
         return assignment_of(read_notebook(path), path)
     except NotebookError:
@@ -87,7 +106,39 @@ def hidden_paths(solutions: Path) -> list[Path]:
     return [solutions, SUITES / "hidden_lib", *sorted(SUITES.glob("*/hidden"))]
 
 
-def grade_notebook(path: Path, assignment: str, options: Options) -> Result:
+def provenance(assignment: str, reference: Path) -> dict:
+    """What a regrade needs: the grader's version, hashes of the suites and the reference."""
+    from autograder.worker import GLOBAL_SEED
+
+    digest = hashlib.sha256()
+    files = [SUITES / "pytest.ini", *sorted((SUITES / "hidden_lib").glob("*.py")),
+             *sorted((SUITES / assignment).rglob("*.py"))]
+    for path in files:
+        digest.update(str(path.relative_to(SUITES)).encode() + b"\0" + path.read_bytes())
+    try:
+        version = importlib.metadata.version("rlcourse")
+    except importlib.metadata.PackageNotFoundError:
+        version = "unknown"
+    return {
+        "grader": version,
+        "grader_commit": _commit(),
+        "suites_sha256": digest.hexdigest(),
+        "reference_sha256": (hashlib.sha256(reference.read_bytes()).hexdigest()
+                             if reference.exists() else None),
+        "seeds": {"global": GLOBAL_SEED, "tests": "fixed in the suites"},
+        "python": sys.version.split()[0],
+    }
+
+
+def _commit() -> str | None:
+    if not (REPO / ".git").exists():
+        return None
+    run = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, cwd=REPO)
+    return run.stdout.strip() or None
+
+
+def grade_notebook(path: Path, assignment: str, options: Options,
+                   refuse: str | None = None) -> Result:
     dirs = suite_dirs(assignment, options.include_hidden)
     if not dirs:
         raise GradingError(f"there are no suites for {assignment}")
@@ -111,6 +162,8 @@ def grade_notebook(path: Path, assignment: str, options: Options) -> Result:
             command += ["--reference", str(reference)]
         if options.select:
             command += ["--grade-function", options.select]
+        if refuse:
+            command += ["--refuse", refuse]
         for hidden in hidden_paths(solutions):
             command += ["--hide", str(hidden)]
         env = {**os.environ, "PYTHONPATH": str(REPO), "AUTOGRADER_GRADER": "1"}
@@ -121,6 +174,7 @@ def grade_notebook(path: Path, assignment: str, options: Options) -> Result:
             raise GradingError(f"the suites of {assignment} could not run "
                                f"(pytest exit {run.returncode}):\n{tail}")
         result = Result.from_json(results.read_text(encoding="utf-8"))
+    result.provenance = provenance(assignment, reference)
     if options.select and not result.cases:
         result.notes.append(f"no test of {assignment} is marked {options.select!r}")
     result.cases = [Case(**{**c.__dict__, "assignment": assignment}) for c in result.cases]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import ast
 import json
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 ASSIGNMENTS = (
@@ -52,6 +52,8 @@ class Plan:
     assignment: str | None
     cells: tuple[Cell, ...]
     skipped: tuple[int, ...]
+    #: the points nbgrader's grade cells claim per checked function; never used for scoring
+    claimed_points: dict = field(default_factory=dict)
 
     def defining_cell(self, name: str) -> Cell | None:
         """The last cell that defines ``name`` at top level, if any."""
@@ -68,6 +70,8 @@ def read_notebook(path: str | Path) -> dict:
         size = path.stat().st_size
     except OSError as error:
         raise NotebookError(f"cannot read {path}: {error.strerror}") from None
+    if size == 0:
+        raise NotebookError(f"{path.name} is empty (0 bytes): was it saved?")
     if size > MAX_NOTEBOOK_BYTES:
         raise NotebookError(f"{path.name} is {size} bytes; notebooks over "
                             f"{MAX_NOTEBOOK_BYTES // 2**20} MiB are not graded")
@@ -120,10 +124,16 @@ def assignment_of(notebook: dict, path: str | Path) -> str | None:
 
 def plan(notebook: dict, path: str | Path = "notebook.ipynb") -> Plan:
     """Decide which cells run, in which order, and note what each defines."""
-    cells, skipped = [], []
+    cells, skipped, claimed = [], [], {}
     for position, cell in enumerate(notebook["cells"], start=1):
         if cell["cell_type"] != "code":
             continue
+        grading = cell.get("metadata", {}).get("nbgrader", {})
+        check = _CHECK.fullmatch(cell["source"].strip())
+        if isinstance(grading, dict) and grading.get("grade") and check:
+            points = grading.get("points")
+            if isinstance(points, int | float) and not isinstance(points, bool):
+                claimed[check.group(1)] = float(points)
         tags = cell.get("metadata", {}).get("tags", [])
         if isinstance(tags, list) and SKIP_TAG in tags:
             skipped.append(position)
@@ -131,7 +141,10 @@ def plan(notebook: dict, path: str | Path = "notebook.ipynb") -> Plan:
         source = cell["source"]
         python = _as_python(source)
         cells.append(Cell(position, source, _top_level_names(python), _shell_escapes(python)))
-    return Plan(assignment_of(notebook, path), tuple(cells), tuple(skipped))
+    return Plan(assignment_of(notebook, path), tuple(cells), tuple(skipped), claimed)
+
+
+_CHECK = re.compile(r"""check\(["'](\w+)["']\)""")
 
 
 def _as_python(source: str) -> str:

@@ -50,6 +50,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     group.addoption("--isolation", default="auto", choices=("auto", "bwrap", "none"))
     group.addoption("--hide", action="append", default=[],
                     help="a path the submission must not see (repeatable)")
+    group.addoption("--refuse", help="grade the submission as zero, with this reason")
     group.addoption("--notebook-timeout", type=float, default=300.0)
     group.addoption("--cell-timeout", type=float, default=60.0)
 
@@ -268,6 +269,8 @@ class Grading(Collector):
         self.started = time.monotonic()
         self.student = Submission(config.getoption("submission"), label="your notebook",
                                   isolation=isolation, timeouts=timeouts)
+        if config.getoption("refuse"):
+            self.student.broken = config.getoption("refuse")
         reference = config.getoption("reference")
         self.reference = (Submission(reference, label="the reference solution",
                                      isolation=isolation, timeouts=timeouts)
@@ -300,9 +303,21 @@ class Grading(Collector):
         if path:
             self.result().write(path)
 
+    def _claimed_points_notes(self) -> list[str]:
+        """Points the notebook's metadata claims that differ from the suites' (which count)."""
+        claimed = self.student.plan.claimed_points if self.student.plan else {}
+        given: dict[str, float] = {}
+        for case in self.cases:
+            given[case.function] = given.get(case.function, 0.0) + case.points
+        return [f"the notebook's metadata gives {function} {claimed[function]:g} points; the "
+                f"suites give it {points:g}, and theirs count"
+                for function, points in given.items()
+                if function in claimed and abs(claimed[function] - points) > 1e-9]
+
     def result(self) -> Result:
         student = self.student
         notes = [student.broken] if student.broken else student.cell_notes()
+        notes.extend(self._claimed_points_notes())
         if student.isolation_mode == "none":
             notes.append("isolation reduced: without bubblewrap the submission ran in a "
                          "separate, limited process that can still read what the grader can")

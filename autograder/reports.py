@@ -37,6 +37,7 @@ def gradescope(result: Result) -> str:
             "output": _overview(result),
             "visibility": "visible",
             "stdout_visibility": "hidden",
+            "extra_data": {"provenance": result.provenance, "isolation": result.isolation},
             "tests": tests,
         },
         indent=2,
@@ -80,6 +81,9 @@ def text(result: Result) -> str:
     if result.errors:
         lines += ["", "Grader errors:"] + [f"  ! {error}" for error in result.errors]
     lines += ["", f"graded in {result.seconds:.1f} s, isolation: {result.isolation or 'n/a'}"]
+    suites = result.provenance.get("suites_sha256")
+    if suites:
+        lines.append(f"grader {result.provenance.get('grader')}, suites {suites[:12]}")
     return "\n".join(lines)
 
 

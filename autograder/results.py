@@ -35,6 +35,8 @@ class Result:
     isolation: str = ""
     #: problems of the grader's own, such as a reference solution that fails
     errors: list[str] = field(default_factory=list)
+    #: what a regrade needs to reproduce this one: grader version, suite hash, seeds
+    provenance: dict = field(default_factory=dict)
 
     @property
     def score(self) -> float:
@@ -76,3 +78,5 @@ class Result:
         self.seconds += other.seconds
         self.isolation = self.isolation or other.isolation
         self.errors.extend(other.errors)
+        if other.provenance:
+            self.provenance.setdefault("assignments", {})[other.assignment] = other.provenance
