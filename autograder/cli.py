@@ -21,8 +21,9 @@ def main(argv: list[str] | None = None) -> int:
     grade.add_argument("--format", default="text", choices=("gradescope", "junit", "github",
                                                              "text"))
     grade.add_argument("--out", type=Path, help="write the report here instead of stdout")
-    grade.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "none"),
-                       help="bubblewrap where installed (auto), always, or never")
+    grade.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "user", "none"),
+                       help="bubblewrap where it works, else (as root) the unprivileged user "
+                       "nobody, else none (auto); or one of them")
     grade.add_argument("--notebook-timeout", type=float, default=300.0,
                        help="seconds all of a notebook's cells may take")
     grade.add_argument("--cell-timeout", type=float, default=60.0,
@@ -34,7 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     klass.add_argument("--out", type=Path, required=True, help="the results folder")
     klass.add_argument("--jobs", type=int, default=1, help="students graded at once")
     klass.add_argument("--shard", metavar="K/N", help="grade only the K-th of N stable slices")
-    klass.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "none"))
+    klass.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "user", "none"))
 
     merge = commands.add_parser("merge", help="combine shards' results into one grades.csv")
     merge.add_argument("results", type=Path, nargs="+", help="the shards' results folders")
@@ -49,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
 
     demo = commands.add_parser(
         "demo", help="grade every solution and student notebook and print a score table")
-    demo.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "none"))
+    demo.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "user", "none"))
 
     args = parser.parse_args(argv)
     handlers = {"grade": _grade, "grade-class": _grade_class, "merge": _merge,

@@ -47,7 +47,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     group.addoption("--assignment", help="the assignment id")
     group.addoption("--grade-function", help="grade only the tests marked with this function")
     group.addoption("--results", help="write the result as JSON to this file")
-    group.addoption("--isolation", default="auto", choices=("auto", "bwrap", "none"))
+    group.addoption("--isolation", default="auto", choices=("auto", "bwrap", "user", "none"))
     group.addoption("--hide", action="append", default=[],
                     help="a path the submission must not see (repeatable)")
     group.addoption("--refuse", help="grade the submission as zero, with this reason")
@@ -318,6 +318,9 @@ class Grading(Collector):
         student = self.student
         notes = [student.broken] if student.broken else student.cell_notes()
         notes.extend(self._claimed_points_notes())
+        if student.isolation_mode == "user":
+            notes.append("isolation reduced: without bubblewrap the submission ran as the "
+                         "unprivileged user nobody, with the hidden material locked away")
         if student.isolation_mode == "none":
             notes.append("isolation reduced: without bubblewrap the submission ran in a "
                          "separate, limited process that can still read what the grader can")

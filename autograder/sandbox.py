@@ -24,6 +24,7 @@ import resource
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -45,6 +46,7 @@ class Limits:
     file_bytes: int = 256 * 2**20
     open_files: int = 1024
     processes: int = 64
+    cpu_seconds: int = 1800
 
 
 @dataclass(frozen=True)
@@ -57,12 +59,48 @@ class Isolation:
     expose: tuple[str, ...] = field(default_factory=tuple)
 
     def resolved(self) -> str:
+        """``bwrap``, else (as root) ``user``: an unprivileged uid, else ``none``."""
         if self.mode == "auto":
-            return "bwrap" if bubblewrap_works() else "none"
+            if bubblewrap_works():
+                return "bwrap"
+            return "user" if unprivileged_user_works() else "none"
         return self.mode
 
 
 _bwrap_checked: dict[str, bool] = {}
+NOBODY = 65534
+
+
+def unprivileged_user_works() -> bool:
+    """Whether, as root, this Python can run as the unprivileged user ``nobody``."""
+    if "user" not in _bwrap_checked:
+        ok = False
+        if hasattr(os, "geteuid") and os.geteuid() == 0:
+            try:
+                probe = subprocess.run(
+                    [sys.executable, "-c", "import autograder.worker, numpy"],
+                    capture_output=True, timeout=60, preexec_fn=_drop_privileges,
+                    cwd="/", env={**os.environ, "HOME": "/tmp"},
+                )
+                ok = probe.returncode == 0
+            except (OSError, subprocess.TimeoutExpired):
+                ok = False
+        _bwrap_checked["user"] = ok
+    return _bwrap_checked["user"]
+
+
+def _drop_privileges() -> None:
+    os.setgroups([])
+    os.setgid(NOBODY)
+    os.setuid(NOBODY)
+
+
+def lock_away(paths: tuple[str, ...]) -> None:
+    """Make ``paths`` unreadable to anyone but their owner (root): for the ``user`` mode."""
+    for path in paths:
+        target = Path(path)
+        if target.exists():
+            os.chmod(target, 0o700 if target.is_dir() else 0o600)
 
 
 def bubblewrap_works() -> bool:
@@ -191,6 +229,8 @@ class Sandboxed:
             cwd = None
         else:
             cwd = self.scratch
+            if self.isolation == "user":
+                lock_away(isolation.hide)
         become_subreaper()
         self.process = subprocess.Popen(
             command,
@@ -213,16 +253,22 @@ class Sandboxed:
 
     def _apply_rlimits(self) -> None:
         limits = self.limits
-        for which, value in (
+        rlimits = [
             (resource.RLIMIT_AS, limits.memory_bytes * 2),
             (resource.RLIMIT_FSIZE, limits.file_bytes),
             (resource.RLIMIT_CORE, 0),
             (resource.RLIMIT_NOFILE, limits.open_files),
-        ):
+            (resource.RLIMIT_CPU, limits.cpu_seconds),
+        ]
+        if self.isolation == "user":  # counted per user: meaningful once we are not root
+            rlimits.append((resource.RLIMIT_NPROC, limits.processes))
+        for which, value in rlimits:
             try:
                 resource.setrlimit(which, (value, value))
             except (ValueError, OSError):
                 pass
+        if self.isolation == "user":
+            _drop_privileges()
 
     def _tree(self) -> list[psutil.Process]:
         try:
