@@ -61,7 +61,10 @@ def test_student_notebook_holds_no_solution_code(assignment):
         source = _source(student_cell)
         assert STUB[0] in source, student_cell["id"]
         solved, stubbed = _functions(_source(solution_cell)), _functions(source)
-        assert stubbed.keys() == solved.keys(), student_cell["id"]
+        # Helpers written inside the solution block are solution code: they go with it.
+        assert stubbed.keys() <= solved.keys(), student_cell["id"]
+        graded = _nbgrader(solution_cell).get("grade_id")
+        assert graded in stubbed or graded not in solved, student_cell["id"]
         for name, function in stubbed.items():
             body = function.body
             if ast.get_docstring(function) is not None:
