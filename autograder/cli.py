@@ -28,6 +28,9 @@ def main(argv: list[str] | None = None) -> int:
                        help="seconds all of a notebook's cells may take")
     grade.add_argument("--cell-timeout", type=float, default=60.0,
                        help="seconds one cell may take")
+    grade.add_argument("--memory-mb", type=int,
+                       help="the worker's memory cap (default: the assignment's, 2048 MiB "
+                       "for the tabular ones)")
 
     klass = commands.add_parser(
         "grade-class", help="grade SUBMISSIONS/<student>/...: a result file each, grades.csv")
@@ -63,7 +66,8 @@ def _grade(args: argparse.Namespace) -> int:
     from autograder.reports import render
 
     options = Options(assignment=args.assignment, select=args.select, isolation=args.isolation,
-                      notebook_timeout=args.notebook_timeout, cell_timeout=args.cell_timeout)
+                      notebook_timeout=args.notebook_timeout, cell_timeout=args.cell_timeout,
+                      memory_mb=args.memory_mb)
     try:
         result = grade(args.path, options)
     except GradingError as error:

@@ -39,6 +39,13 @@ class Options:
     notebook_timeout: float = 300.0
     cell_timeout: float = 60.0
     include_hidden: bool = True
+    #: the worker's memory cap; None: the assignment's default (MEMORY_MB)
+    memory_mb: int | None = None
+
+
+# What each assignment's worker may use, in MiB: training with torch needs more.
+MEMORY_MB = {"05_reinforce": 4096, "06_ppo_sac": 6144}
+DEFAULT_MEMORY_MB = 2048
 
 
 def solutions_dir(options: Options) -> Path:
@@ -157,6 +164,8 @@ def grade_notebook(path: Path, assignment: str, options: Options,
             "--isolation", options.isolation,
             "--notebook-timeout", str(options.notebook_timeout),
             "--cell-timeout", str(options.cell_timeout),
+            "--memory-mb", str(options.memory_mb or MEMORY_MB.get(assignment,
+                                                                  DEFAULT_MEMORY_MB)),
         ]
         if reference.exists():
             command += ["--reference", str(reference)]

@@ -53,6 +53,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     group.addoption("--refuse", help="grade the submission as zero, with this reason")
     group.addoption("--notebook-timeout", type=float, default=300.0)
     group.addoption("--cell-timeout", type=float, default=60.0)
+    group.addoption("--memory-mb", type=int, default=2048, help="the worker's memory cap")
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -258,7 +259,7 @@ class Grading(Collector):
     """The plugin's state while grading one notebook (``--submission``)."""
 
     def __init__(self, config: pytest.Config):
-        from autograder.sandbox import Isolation
+        from autograder.sandbox import Isolation, Limits
         from autograder.submission import Submission, Timeouts
 
         super().__init__(config.getoption("grade_function"))
@@ -267,13 +268,14 @@ class Grading(Collector):
         timeouts = Timeouts(cell=config.getoption("cell_timeout"),
                             notebook=config.getoption("notebook_timeout"))
         self.started = time.monotonic()
+        limits = Limits(memory_bytes=config.getoption("memory_mb") * 2**20)
         self.student = Submission(config.getoption("submission"), label="your notebook",
-                                  isolation=isolation, timeouts=timeouts)
+                                  isolation=isolation, timeouts=timeouts, limits=limits)
         if config.getoption("refuse"):
             self.student.broken = config.getoption("refuse")
         reference = config.getoption("reference")
         self.reference = (Submission(reference, label="the reference solution",
-                                     isolation=isolation, timeouts=timeouts)
+                                     isolation=isolation, timeouts=timeouts, limits=limits)
                           if reference else None)
         config._autograder_session = self
 

@@ -281,3 +281,36 @@ for _ in range(400):
     sleepers = [p for p in psutil.process_iter(["cmdline"])
                 if p.info["cmdline"] and p.info["cmdline"][-1] == "876000"]
     assert sleepers == []
+
+
+def test_a_worker_killed_by_a_signal_is_reported_as_such(tmp_path: Path):
+    """Is a cell whose process dies of SIGKILL (as by the OOM killer) reported by signal name?"""
+    cell = "import os, signal\nos.kill(os.getpid(), signal.SIGKILL)\n"
+    notebook = make_notebook(tmp_path / "01_dynamic_programming.ipynb", [cell], base=SOLUTION_01)
+    status, results, _ = grade(notebook)
+    assert status == 0
+    assert results["score"] == FULL
+    assert "killed by signal 9 (SIGKILL)" in results["output"]
+
+
+def test_the_memory_cap_is_configurable(tmp_path: Path):
+    """Does --memory-mb 300 stop a cell that holds 600 MiB, which the default cap allows?"""
+    hog = "ballast = bytearray(600 * 2**20)\nballast[::4096] = b'x' * len(ballast[::4096])\n"
+    notebook = make_notebook(tmp_path / "01_dynamic_programming.ipynb", [hog], base=SOLUTION_01)
+    status, results, _ = grade(notebook, "--memory-mb", "300", "--select", "min_discount")
+    assert status == 0
+    # Either the address-space rlimit refuses the allocation, or the watchdog stops the cell.
+    assert ("MemoryError" in results["output"]
+            or "more than 0.3 GiB of memory" in results["output"])
+    status, results, _ = grade(notebook, "--select", "min_discount")
+    assert "MemoryError" not in results["output"]
+    assert "GiB of memory" not in results["output"]
+
+
+def test_every_result_records_its_provenance(tmp_path: Path):
+    """Does a result carry the grader's version, a hash of the suites and the seeds?"""
+    notebook = make_notebook(tmp_path / "01_dynamic_programming.ipynb", [], base=STUDENT_01)
+    _, results, _ = grade(notebook, "--select", "min_discount")
+    provenance = results["extra_data"]["provenance"]
+    assert len(provenance["suites_sha256"]) == 64 and len(provenance["reference_sha256"]) == 64
+    assert provenance["grader"] and provenance["seeds"]["global"] == 0
