@@ -259,9 +259,12 @@ class Grading(Collector):
     """The plugin's state while grading one notebook (``--submission``)."""
 
     def __init__(self, config: pytest.Config):
-        from autograder.sandbox import Isolation, Limits
+        from autograder.sandbox import Isolation, Limits, become_subreaper
         from autograder.submission import Submission, Timeouts
 
+        # Before any sandbox starts (and bubblewrap's probe), so that every descendant is
+        # re-parented here, never past this process, and is reaped when grading ends.
+        become_subreaper()
         super().__init__(config.getoption("grade_function"))
         self.config = config
         isolation = Isolation(config.getoption("isolation"), tuple(config.getoption("hide")))
