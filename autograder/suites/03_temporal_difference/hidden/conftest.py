@@ -1,0 +1,28 @@
+"""What the hidden suites of 03_temporal_difference share: partial credit."""
+
+import pytest
+
+from autograder.feedback import GradingFailure
+from autograder.submission import NotImplementedInSubmission, SubmissionError
+
+
+def grade_each(cases, check, credit) -> None:
+    """Run ``check(case)`` on every case; keep partial credit; report the first failure."""
+    failures = []
+    for case in cases:
+        try:
+            check(case)
+        except (AssertionError, SubmissionError) as failure:
+            failures.append(failure)
+    credit.award(len(cases) - len(failures), len(cases))
+    if failures:
+        if all(isinstance(f, NotImplementedInSubmission) for f in failures):
+            raise failures[0]
+        raise GradingFailure(f"{failures[0]}\n({len(failures)} of {len(cases)} inputs wrong)")
+
+
+@pytest.fixture
+def each(credit):
+    """``each(cases, check)``: partial credit over many inputs."""
+    return lambda cases, check: grade_each(cases, check, credit)
+
