@@ -301,8 +301,10 @@ class Sandboxed:
         """SIGKILL the process, its group and every descendant; then reap it."""
         if reason and self.stopped_for is None and self.alive():
             self.stopped_for = reason
+        seen: set[int] = set()
         for _ in range(5):
             tree = self._tree()
+            seen.update(p.pid for p in tree if p.pid != self.pid)
             for process in tree:
                 try:
                     process.send_signal(signal.SIGKILL)
@@ -318,12 +320,30 @@ class Sandboxed:
             self.process.wait(timeout=5)
         except subprocess.TimeoutExpired:  # pragma: no cover - SIGKILL cannot be ignored
             pass
+        _reap(seen)
 
     def close(self) -> None:
         self._watching = False
         self.kill()
         self.output.join()
         shutil.rmtree(self.scratch, ignore_errors=True)
+
+
+def _reap(pids: set[int], patience: float = 1.0) -> None:
+    """Wait for those of ``pids`` that were re-parented to this process (as its subreaper)."""
+    deadline = time.monotonic() + patience
+    left = set(pids)
+    while left and time.monotonic() < deadline:
+        for pid in list(left):
+            try:
+                done, _ = os.waitpid(pid, os.WNOHANG)
+            except ChildProcessError:  # not ours, or already reaped
+                left.discard(pid)
+                continue
+            if done:
+                left.discard(pid)
+        if left:
+            time.sleep(0.02)
 
 
 def kill_orphans() -> int:

@@ -72,9 +72,14 @@ def test_student_notebook_holds_no_solution_code(assignment):
                 body = body[1:]
             assert [ast.unparse(statement) for statement in body] == [STUB[1]], name
             assert ast.dump(function.args) == ast.dump(solved[name].args), name
-            assert ast.dump(function.returns) == ast.dump(solved[name].returns), name
+            assert _dump(function.returns) == _dump(solved[name].returns), name
             n_functions += 1
     assert n_functions > 0
+
+
+def _dump(node: ast.AST | None) -> str | None:
+    """An AST node as text; a missing one (no return annotation) as None."""
+    return None if node is None else ast.dump(node)
 
 
 @pytest.mark.parametrize("assignment", WITH_SOLUTIONS)

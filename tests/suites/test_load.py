@@ -16,10 +16,10 @@ from autograder.grading import Options
 pytestmark = pytest.mark.slow
 
 
-def footprint() -> tuple[float, int, int, int]:
+def footprint() -> tuple[float, int, int, set[int]]:
     me = psutil.Process()
     return (me.memory_info().rss / 2**20, me.num_fds(), me.num_threads(),
-            len(me.children(recursive=True)))
+            {child.pid for child in me.children(recursive=True)})
 
 
 def test_fifty_submissions_leave_the_grader_flat(tmp_path: Path):
@@ -31,6 +31,7 @@ def test_fifty_submissions_leave_the_grader_flat(tmp_path: Path):
         shutil.copy(STUDENT_01, folder / STUDENT_01.name)
     out = tmp_path / "results"
     options = Options(select="min_discount")
+    *_, children_before = footprint()  # what earlier tests in this process may have left
     first = submissions.parent / "first"
     first.mkdir()
     for i in range(10):
@@ -42,5 +43,5 @@ def test_fifty_submissions_leave_the_grader_flat(tmp_path: Path):
     assert len(graded) == 40
     assert len(list(out.glob("*.result.json"))) == 50
     assert (fds, threads) == (fds_warm, threads_warm)
-    assert children == children_warm == 0
+    assert children == children_warm == children_before  # nothing left running, no zombies
     assert rss - rss_warm < 30, f"the grader grew by {rss - rss_warm:.1f} MiB over 40 gradings"
