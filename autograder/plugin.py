@@ -16,6 +16,7 @@ Fixtures:
   value of a torch scalar and its gradients.
 - ``reference``: the solution notebook, loaded the same way.
 - ``credit``: partial credit; ``credit.award(k, n)`` before a failure keeps k/n of the points.
+- ``each``: ``each(cases, check)`` checks many inputs, keeping partial credit for those right.
 
 The same tests run in two settings: grading (``--submission``), where both fixtures are
 workers, and ``autograder.check`` in a student's kernel, where ``student`` calls the
@@ -138,6 +139,31 @@ def credit(request: pytest.FixtureRequest) -> Credit:
 
 
 _CREDIT = pytest.StashKey[Credit]()
+
+
+@pytest.fixture
+def each(credit: Credit):
+    """``each(cases, check)``: ``check`` every case, keep partial credit, report the first
+    failure (with how many cases failed)."""
+    return lambda cases, check: grade_each(cases, check, credit)
+
+
+def grade_each(cases, check, credit: Credit) -> None:
+    from autograder.feedback import GradingFailure
+    from autograder.submission import NotImplementedInSubmission, SubmissionError
+
+    cases = list(cases)
+    failures = []
+    for case in cases:
+        try:
+            check(case)
+        except (AssertionError, SubmissionError) as failure:
+            failures.append(failure)
+    credit.award(len(cases) - len(failures), len(cases))
+    if failures:
+        if all(isinstance(f, NotImplementedInSubmission) for f in failures):
+            raise failures[0]
+        raise GradingFailure(f"{failures[0]}\n({len(failures)} of {len(cases)} inputs wrong)")
 
 
 def _session(config: pytest.Config):

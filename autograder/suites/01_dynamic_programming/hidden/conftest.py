@@ -8,8 +8,6 @@ import numpy as np
 import pytest
 
 import envs
-from autograder.feedback import GradingFailure
-from autograder.submission import NotImplementedInSubmission, SubmissionError
 from autograder.suites.hidden_lib.tabular import backup, q_of_policy, q_star
 from envs import TabularMDP
 
@@ -70,24 +68,3 @@ def dp() -> SimpleNamespace:
     """The grader's own dynamic-programming helpers, for building expected values."""
     return SimpleNamespace(backup=backup, q_star=q_star, q_of_policy=q_of_policy,
                            random_mdp=random_mdp, make_cases=make_cases)
-
-
-def grade_each(cases, check, credit) -> None:
-    """Run ``check(case)`` on every case; keep partial credit; report the first failure."""
-    failures = []
-    for case in cases:
-        try:
-            check(case)
-        except (AssertionError, SubmissionError) as failure:
-            failures.append(failure)
-    credit.award(len(cases) - len(failures), len(cases))
-    if failures:
-        if all(isinstance(f, NotImplementedInSubmission) for f in failures):
-            raise failures[0]
-        raise GradingFailure(f"{failures[0]}\n({len(failures)} of {len(cases)} inputs wrong)")
-
-
-@pytest.fixture
-def each(credit):
-    """``each(cases, check)``: partial credit over many inputs."""
-    return lambda cases, check: grade_each(cases, check, credit)
