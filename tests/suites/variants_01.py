@@ -36,24 +36,7 @@ stopping-rule test only.
 
 from __future__ import annotations
 
-import textwrap
-from dataclasses import dataclass
-
-
-@dataclass(frozen=True)
-class Variant:
-    """One alternative implementation of one graded function."""
-
-    name: str
-    function: str
-    correct: bool
-    source: str
-    mistake: str = ""
-
-
-def _cell(text: str) -> str:
-    return textwrap.dedent(text).strip() + "\n"
-
+from variant import Variant, cell
 
 # --------------------------------------------------------------------------------------------
 # q_iteration_step
@@ -64,7 +47,7 @@ _Q_ITERATION_STEP = (
         name="q_iteration_step_loops_nested_list",
         function="q_iteration_step",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -91,7 +74,7 @@ _Q_ITERATION_STEP = (
         name="q_iteration_step_float32",
         function="q_iteration_step",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -109,7 +92,7 @@ _Q_ITERATION_STEP = (
         function="q_iteration_step",
         correct=False,
         mistake="bootstraps from min_u' Q(x', u') instead of max_u' Q(x', u')",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -125,7 +108,7 @@ _Q_ITERATION_STEP = (
         function="q_iteration_step",
         correct=False,
         mistake="leaves out the discount factor: R + max_u' Q(x', u')",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -141,7 +124,7 @@ _Q_ITERATION_STEP = (
         function="q_iteration_step",
         correct=False,
         mistake="bootstraps from Q(x, u) of the same state-action pair instead of max_u' Q(x', u')",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -160,7 +143,7 @@ _Q_ITERATION_STEP = (
             "uses the expected reward but the value of the most likely next state only, "
             "ρ(x, u) + γ V(argmax_x' P[x, u, x']), dropping the P-weighting of the next value"
         ),
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -181,7 +164,7 @@ _Q_ITERATION_STEP = (
             "updates Q in place, state by state, so later states bootstrap from already "
             "updated values (Gauss-Seidel), and returns the modified input"
         ),
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -204,7 +187,7 @@ _Q_ITERATION_STEP = (
             "sums P (R + γV) over the current state x instead of the next state x', "
             "then transposes the (A, S) result to get the expected shape"
         ),
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -227,7 +210,7 @@ _Q_ITERATION = (
         name="q_iteration_while_loop_list",
         function="q_iteration",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -252,7 +235,7 @@ _Q_ITERATION = (
         function="q_iteration",
         correct=False,
         mistake="off by one: on convergence returns Q_ℓ instead of Q_{ℓ+1}",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -273,7 +256,7 @@ _Q_ITERATION = (
         function="q_iteration",
         correct=False,
         mistake="the return is indented into the loop, so it always stops after one backup",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -295,7 +278,7 @@ _Q_ITERATION = (
         function="q_iteration",
         correct=False,
         mistake="loops over range(max_iters - 1), so it applies one backup too few at the cap",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -316,7 +299,7 @@ _Q_ITERATION = (
         function="q_iteration",
         correct=False,
         mistake="ignores eps and stops at a hard-coded tolerance of 0.1, far too early",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -344,7 +327,7 @@ _GREEDY_POLICY = (
         name="greedy_policy_last_maximiser_list",
         function="greedy_policy",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -360,7 +343,7 @@ _GREEDY_POLICY = (
         function="greedy_policy",
         correct=False,
         mistake="takes argmin_u Q(x, u) instead of argmax",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -375,7 +358,7 @@ _GREEDY_POLICY = (
         function="greedy_policy",
         correct=False,
         mistake="returns the values max_u Q(x, u) instead of the maximising action indices",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -390,7 +373,7 @@ _GREEDY_POLICY = (
         function="greedy_policy",
         correct=False,
         mistake="keeps the reduced axis, returning shape (S, 1) instead of (S,)",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -412,7 +395,7 @@ _POLICY_EVALUATION = (
         name="policy_evaluation_loops_list",
         function="policy_evaluation",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -445,7 +428,7 @@ _POLICY_EVALUATION = (
         correct=False,
         mistake="solves the linear system exactly, ignoring eps and max_iters, which the "
         "contract's iteration defines (max_iters = 1 must return Q_1)",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -466,7 +449,7 @@ _POLICY_EVALUATION = (
         function="policy_evaluation",
         correct=False,
         mistake="bootstraps from max_u' Q(x', u'), so it runs Q-iteration and ignores h",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -488,7 +471,7 @@ _POLICY_EVALUATION = (
         function="policy_evaluation",
         correct=False,
         mistake="bootstraps from Q(x', h(x)), the action of the current state, not Q(x', h(x'))",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -517,7 +500,7 @@ _POLICY_EVALUATION = (
         function="policy_evaluation",
         correct=False,
         mistake="applies one update from Q_0 = 0 and returns it (just the expected reward ρ)",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -542,7 +525,7 @@ _POLICY_ITERATION = (
         name="policy_iteration_policies_as_2d_array",
         function="policy_iteration",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -576,7 +559,7 @@ _POLICY_ITERATION = (
         name="policy_iteration_loops_last_maximiser_lists",
         function="policy_iteration",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -627,7 +610,7 @@ _POLICY_ITERATION = (
         function="policy_iteration",
         correct=False,
         mistake="appends every improved policy before the check, so h_L appears twice at the end",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -667,7 +650,7 @@ _POLICY_ITERATION = (
             "improves by plain argmax, without keeping h_ℓ(x) where it is still a maximiser, "
             "so on ties the policy flips (and the list gets an extra policy)"
         ),
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -701,7 +684,7 @@ _POLICY_ITERATION = (
         function="policy_iteration",
         correct=False,
         mistake="starts the list empty, so policies lacks h_0 and is [h_1, ..., h_L]",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -738,7 +721,7 @@ _POLICY_ITERATION = (
         function="policy_iteration",
         correct=False,
         mistake="returns Q^{h_{L-1}}, the Q-function of the policy before the final one",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -784,7 +767,7 @@ _VALUE_ITERATION = (
         name="value_iteration_lists_last_action_ties",
         function="value_iteration",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -811,7 +794,7 @@ _VALUE_ITERATION = (
         function="value_iteration",
         correct=False,
         mistake="the return sits inside the loop, so it returns V_1 = max_u ρ(x, u) and its policy",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -834,7 +817,7 @@ _VALUE_ITERATION = (
         function="value_iteration",
         correct=False,
         mistake="V* is right but the policy takes argmin of the one-step lookahead",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -860,7 +843,7 @@ _VALUE_ITERATION = (
             "forgets the P-weighting: takes the best reachable next state, "
             "max_u max_{x': P>0} (R + γ V(x')), instead of the expectation"
         ),
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -894,7 +877,7 @@ _MIN_DISCOUNT = (
         name="min_discount_exp_log",
         function="min_discount",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -909,7 +892,7 @@ _MIN_DISCOUNT = (
         function="min_discount",
         correct=False,
         mistake="returns weight ** horizon instead of weight ** (1 / horizon)",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -924,7 +907,7 @@ _MIN_DISCOUNT = (
         function="min_discount",
         correct=False,
         mistake="returns 1 - weight / horizon, a linear guess instead of the root",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -946,7 +929,7 @@ _DISCOUNTED_RICCATI = (
         name="discounted_riccati_inv_while_lists",
         function="discounted_riccati",
         correct=True,
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -978,7 +961,7 @@ _DISCOUNTED_RICCATI = (
         function="discounted_riccati",
         correct=False,
         mistake="iterates the standard undiscounted Riccati equation (γ = 1 in Y and K)",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -1003,7 +986,7 @@ _DISCOUNTED_RICCATI = (
         function="discounted_riccati",
         correct=False,
         mistake="Y is right but K = (γBᵀYB + R)⁻¹BᵀYA misses the leading factor γ",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -1030,7 +1013,7 @@ _DISCOUNTED_RICCATI = (
         function="discounted_riccati",
         correct=False,
         mistake="returns the gain for h*(x) = +Kx, i.e. −K, the wrong sign convention",
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 
@@ -1060,7 +1043,7 @@ _DISCOUNTED_RICCATI = (
             "swaps B and Bᵀ (γBYBᵀ + R, YBᵀ(...)⁻¹BY): runs only when B is square, "
             "raises on a non-square B, and is wrong unless B is symmetric"
         ),
-        source=_cell(
+        source=cell(
             """
             import numpy as np
 

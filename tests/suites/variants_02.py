@@ -29,24 +29,7 @@ Which input exposes each wrong variant:
 
 from __future__ import annotations
 
-import textwrap
-from dataclasses import dataclass
-
-
-@dataclass(frozen=True)
-class Variant:
-    """One alternative implementation of one graded function."""
-
-    name: str
-    function: str
-    correct: bool
-    source: str
-    mistake: str = ""
-
-
-def _cell(text: str) -> str:
-    return textwrap.dedent(text).strip() + "\n"
-
+from variant import Variant, cell
 
 # --------------------------------------------------------------------------------------------
 # mc_control (first, because benchmarks/false_fail_02.py measures its correct variant)
@@ -56,7 +39,7 @@ MC_CONTROL_FIRST_VISIT_CHOICE = Variant(
     name="mc_control_first_visit_batch_choice",
     function="mc_control",
     correct=True,
-    source=_cell(
+    source=cell(
         """
         import numpy as np
 
@@ -113,7 +96,7 @@ RUN_BANDIT_CHOICE = Variant(
     name="run_bandit_lists_choice_batch_means",
     function="run_bandit",
     correct=True,
-    source=_cell(
+    source=cell(
         """
         import numpy as np
 
@@ -142,7 +125,7 @@ MC_CONTROL_OTHER_DRAW_ORDER = Variant(
     name="mc_control_other_draw_order_lists",
     function="mc_control",
     correct=True,
-    source=_cell(
+    source=cell(
         """
         import numpy as np
 
@@ -188,7 +171,7 @@ RUN_BANDIT_OTHER_DRAW_ORDER = Variant(
     name="run_bandit_other_draw_order_lists",
     function="run_bandit",
     correct=True,
-    source=_cell(
+    source=cell(
         """
         import numpy as np
 
@@ -218,11 +201,11 @@ RUN_BANDIT_OTHER_DRAW_ORDER = Variant(
 
 def _wrong(name: str, function: str, mistake: str, source: str) -> Variant:
     return Variant(name=name, function=function, correct=False, mistake=mistake,
-                   source=_cell(source))
+                   source=cell(source))
 
 
 def _right(name: str, function: str, source: str) -> Variant:
-    return Variant(name=name, function=function, correct=True, source=_cell(source))
+    return Variant(name=name, function=function, correct=True, source=cell(source))
 
 
 _OTHERS = (

@@ -32,23 +32,7 @@ Which input exposes each wrong variant:
 
 from __future__ import annotations
 
-import textwrap
-from dataclasses import dataclass
-
-
-@dataclass(frozen=True)
-class Variant:
-    """One alternative implementation of one graded function."""
-
-    name: str
-    function: str
-    correct: bool
-    source: str
-    mistake: str = ""
-
-
-def _cell(text: str) -> str:
-    return textwrap.dedent(text).strip() + "\n"
+from variant import Variant, cell
 
 
 def _edit(source: str, old: str, new: str) -> str:
@@ -60,7 +44,7 @@ def _edit(source: str, old: str, new: str) -> str:
 # The update functions
 # --------------------------------------------------------------------------------------------
 
-_TD0_UPDATE = _cell(
+_TD0_UPDATE = cell(
     """
     import numpy as np
 
@@ -72,7 +56,7 @@ _TD0_UPDATE = _cell(
         return V
     """
 )
-_SARSA_UPDATE = _cell(
+_SARSA_UPDATE = cell(
     """
     import numpy as np
 
@@ -84,7 +68,7 @@ _SARSA_UPDATE = _cell(
         return Q
     """
 )
-_Q_LEARNING_UPDATE = _cell(
+_Q_LEARNING_UPDATE = cell(
     """
     import numpy as np
 
@@ -98,7 +82,7 @@ _Q_LEARNING_UPDATE = _cell(
 )
 
 _UPDATES = (
-    Variant("td0_update_in_place_list", "td0_update", True, _cell(
+    Variant("td0_update_in_place_list", "td0_update", True, cell(
         """
         import numpy as np
 
@@ -118,7 +102,7 @@ _UPDATES = (
             "V(x) ← r + γV(x'): α is not applied"),
     Variant("td0_update_ignores_gamma", "td0_update", False,
             _edit(_TD0_UPDATE, "r + gamma * V[x_next]", "r + V[x_next]"), "leaves out γ"),
-    Variant("sarsa_update_in_place", "sarsa_update", True, _cell(
+    Variant("sarsa_update_in_place", "sarsa_update", True, cell(
         """
         import numpy as np
 
@@ -131,7 +115,7 @@ _UPDATES = (
             Q[x][u] += alpha * (target - Q[x][u])
             return Q
         """)),
-    Variant("sarsa_update_nested_lists_float32", "sarsa_update", True, _cell(
+    Variant("sarsa_update_nested_lists_float32", "sarsa_update", True, cell(
         """
         import numpy as np
 
@@ -152,7 +136,7 @@ _UPDATES = (
     Variant("sarsa_update_no_averaging", "sarsa_update", False,
             _edit(_SARSA_UPDATE, "Q[x, u] += alpha * (target - Q[x, u])", "Q[x, u] = target"),
             "Q(x, u) ← r + γQ(x', u'): α is not applied"),
-    Variant("q_learning_update_in_place", "q_learning_update", True, _cell(
+    Variant("q_learning_update_in_place", "q_learning_update", True, cell(
         """
         import numpy as np
 
@@ -176,7 +160,7 @@ _UPDATES = (
 # td0_prediction
 # --------------------------------------------------------------------------------------------
 
-_TD0_PREDICTION = _cell(
+_TD0_PREDICTION = cell(
     """
     import numpy as np
 
@@ -203,7 +187,7 @@ _TD0_PREDICTION = _cell(
 )
 
 _TD0_PREDICTION_VARIANTS = (
-    Variant("td0_prediction_inverse_cdf_lists", "td0_prediction", True, _cell(
+    Variant("td0_prediction_inverse_cdf_lists", "td0_prediction", True, cell(
         """
         import math
 
@@ -251,7 +235,7 @@ _TD0_PREDICTION_VARIANTS = (
 # The learners: one template, one change per wrong variant
 # --------------------------------------------------------------------------------------------
 
-_LEARNER = _cell(
+_LEARNER = cell(
     """
     import numpy as np
 
@@ -312,7 +296,7 @@ def _learner_mistakes(function: str, source: str) -> tuple[Variant, ...]:
 
 _LEARNERS = (
     Variant("sarsa_template", "sarsa", True, _SARSA),
-    Variant("sarsa_other_draw_order_float32_lists", "sarsa", True, _cell(
+    Variant("sarsa_other_draw_order_float32_lists", "sarsa", True, cell(
         """
         import numpy as np
 
@@ -351,7 +335,7 @@ _LEARNERS = (
     Variant("sarsa_uses_max", "sarsa", False, _learner("sarsa", "Q[x_next].max()"),
             "uses the Q-learning target max_u' Q(x', u')"),
     Variant("q_learning_template", "q_learning", True, _Q_LEARNING),
-    Variant("q_learning_other_draw_order", "q_learning", True, _cell(
+    Variant("q_learning_other_draw_order", "q_learning", True, cell(
         """
         import numpy as np
 
@@ -390,7 +374,7 @@ _LEARNERS = (
 # n_step_sarsa
 # --------------------------------------------------------------------------------------------
 
-_N_STEP = _cell(
+_N_STEP = cell(
     """
     import numpy as np
 
@@ -433,7 +417,7 @@ _N_STEP = _cell(
 
 _N_STEP_VARIANTS = (
     Variant("n_step_sarsa_template", "n_step_sarsa", True, _N_STEP),
-    Variant("n_step_sarsa_ring_buffer_other_draws", "n_step_sarsa", True, _cell(
+    Variant("n_step_sarsa_ring_buffer_other_draws", "n_step_sarsa", True, cell(
         """
         import numpy as np
 

@@ -17,23 +17,8 @@ reference, which the variant does not override.
 from __future__ import annotations
 
 import textwrap
-from dataclasses import dataclass
 
-
-@dataclass(frozen=True)
-class Variant:
-    """One alternative implementation of one graded function."""
-
-    name: str
-    function: str
-    correct: bool
-    source: str
-    mistake: str = ""
-
-
-def _cell(text: str) -> str:
-    return textwrap.dedent(text).strip() + "\n"
-
+from variant import Variant, cell
 
 _WINNER_TEMPLATE = """
 def winner(board):
@@ -47,7 +32,7 @@ _ROWS_COLS = "[(0, 1, 2), (3, 4, 5), (6, 7, 8), (0, 3, 6), (1, 4, 7), (2, 5, 8)"
 
 VARIANTS = (
     # ---------------------------------------------------------------- winner
-    Variant("winner_numpy_sums", "winner", True, _cell("""
+    Variant("winner_numpy_sums", "winner", True, cell("""
         import numpy as np
 
 
@@ -61,7 +46,7 @@ VARIANTS = (
                 return -1
             return 0
         """)),
-    Variant("winner_string_board", "winner", True, _cell("""
+    Variant("winner_string_board", "winner", True, cell("""
         def winner(board):
             text = "".join({1: "X", -1: "O", 0: "."}[int(v)] for v in board)
             for line in ("012", "345", "678", "036", "147", "258", "048", "246"):
@@ -73,13 +58,13 @@ VARIANTS = (
             return 0
         """)),
     Variant("winner_no_diagonals", "winner", False,
-            _cell(_WINNER_TEMPLATE.format(lines=_ROWS_COLS + "]")),
+            cell(_WINNER_TEMPLATE.format(lines=_ROWS_COLS + "]")),
             mistake="misses both diagonals"),
     Variant("winner_no_anti_diagonal", "winner", False,
-            _cell(_WINNER_TEMPLATE.format(lines=_ROWS_COLS + ", (0, 4, 8)]")),
+            cell(_WINNER_TEMPLATE.format(lines=_ROWS_COLS + ", (0, 4, 8)]")),
             mistake="misses the anti-diagonal 2-4-6"),
     # ---------------------------------------------------------------- legal_moves
-    Variant("legal_moves_tuple_numpy", "legal_moves", True, _cell("""
+    Variant("legal_moves_tuple_numpy", "legal_moves", True, cell("""
         import numpy as np
 
 
@@ -89,24 +74,24 @@ VARIANTS = (
                 return ()
             return tuple(int(c) for c in np.flatnonzero(b == 0))
         """)),
-    Variant("legal_moves_after_a_win", "legal_moves", False, _cell("""
+    Variant("legal_moves_after_a_win", "legal_moves", False, cell("""
         def legal_moves(board):
             return [c for c in range(9) if board[c] == 0]
         """), mistake="still lists the empty cells of a won board"),
-    Variant("legal_moves_unsorted", "legal_moves", False, _cell("""
+    Variant("legal_moves_unsorted", "legal_moves", False, cell("""
         def legal_moves(board):
             if winner(board) != 0:
                 return []
             return [c for c in range(8, -1, -1) if board[c] == 0]
         """), mistake="lists the empty cells in decreasing order"),
-    Variant("legal_moves_occupied_cells", "legal_moves", False, _cell("""
+    Variant("legal_moves_occupied_cells", "legal_moves", False, cell("""
         def legal_moves(board):
             if winner(board) != 0 or all(board):
                 return []
             return list(range(9))
         """), mistake="includes occupied cells"),
     # ---------------------------------------------------------------- reachable_boards
-    Variant("reachable_boards_recursive_list", "reachable_boards", True, _cell("""
+    Variant("reachable_boards_recursive_list", "reachable_boards", True, cell("""
         def reachable_boards():
             seen = {}
 
@@ -120,7 +105,7 @@ VARIANTS = (
             visit((0,) * 9, 1)
             return list(seen)
         """)),
-    Variant("reachable_boards_continues_after_win", "reachable_boards", False, _cell("""
+    Variant("reachable_boards_continues_after_win", "reachable_boards", False, cell("""
         def reachable_boards():
             seen, frontier = {(0,) * 9}, [(0,) * 9]
             while frontier:
@@ -133,7 +118,7 @@ VARIANTS = (
                         frontier.append(nxt)
             return seen
         """), mistake="keeps playing after a win"),
-    Variant("reachable_boards_no_terminal", "reachable_boards", False, _cell("""
+    Variant("reachable_boards_no_terminal", "reachable_boards", False, cell("""
         def reachable_boards():
             seen, frontier = {(0,) * 9}, [(0,) * 9]
             while frontier:
@@ -146,7 +131,7 @@ VARIANTS = (
                         frontier.append(nxt)
             return seen
         """), mistake="leaves out the terminal boards"),
-    Variant("reachable_boards_o_first", "reachable_boards", False, _cell("""
+    Variant("reachable_boards_o_first", "reachable_boards", False, cell("""
         def reachable_boards():
             seen, frontier = {(0,) * 9}, [(0,) * 9]
             while frontier:
@@ -161,7 +146,7 @@ VARIANTS = (
         """), mistake="O moves first"),
     # ---------------------------------------------------------------- value_iteration_vs_random
     Variant("value_iteration_vs_random_expectimax_strings", "value_iteration_vs_random", True,
-            _cell("""
+            cell("""
         from functools import lru_cache
 
 
@@ -200,7 +185,7 @@ VARIANTS = (
             return V
         """)),
     Variant("value_iteration_vs_random_gauss_seidel_all_keys", "value_iteration_vs_random", True,
-            _cell("""
+            cell("""
         def value_iteration_vs_random(gamma=1.0, eps=1e-12):
             # In-place sweeps over every reachable board (O-to-move and terminal keys too).
             boards = sorted(reachable_boards(), key=lambda b: -sum(map(abs, b)))
@@ -228,7 +213,7 @@ VARIANTS = (
                     return V
         """)),
     Variant("value_iteration_vs_random_minimax_opponent", "value_iteration_vs_random", False,
-            _cell("""
+            cell("""
         def value_iteration_vs_random(gamma=1.0, eps=1e-12):
             states = [b for b in reachable_boards() if legal_moves(b) and sum(b) == 0]
             V = {s: 0.0 for s in states}
@@ -258,7 +243,7 @@ VARIANTS = (
 
 
 def _vi_variant(name: str, mistake: str, weight: str, o_win: str, backup: str) -> Variant:
-    source = _cell(f"""
+    source = cell(f"""
         def value_iteration_vs_random(gamma=1.0, eps=1e-12):
             states = [b for b in reachable_boards() if legal_moves(b) and sum(b) == 0]
             V = {{s: 0.0 for s in states}}
@@ -291,7 +276,7 @@ def _vi_variant(name: str, mistake: str, weight: str, o_win: str, backup: str) -
 
 
 def _greedy_variant(name: str, correct: bool, body: str, mistake: str = "") -> Variant:
-    source = _cell("""
+    source = cell("""
         import numpy as np
 
 
@@ -345,7 +330,7 @@ VARIANTS += (
         gamma = 1.0  # noqa: F841 - the mistake: the argument is overwritten, not used
         return moves[int(np.argmax([q_of(a) for a in moves]))]
         """, mistake="ignores γ"),
-    Variant("minimax_value_negamax_numpy", "minimax_value", True, _cell("""
+    Variant("minimax_value_negamax_numpy", "minimax_value", True, cell("""
         import numpy as np
 
 
@@ -372,7 +357,7 @@ VARIANTS += (
             player = 1 if b.sum() == 0 else -1
             return int(negamax(b, player) * player)
         """)),
-    Variant("minimax_value_max_everywhere", "minimax_value", False, _cell("""
+    Variant("minimax_value_max_everywhere", "minimax_value", False, cell("""
         from functools import lru_cache
 
 
@@ -384,7 +369,7 @@ VARIANTS += (
             player = 1 if sum(board) == 0 else -1
             return max(minimax_value(play(board, a, player)) for a in legal_moves(board))
         """), mistake="max everywhere: O maximises too"),
-    Variant("minimax_value_wrong_player", "minimax_value", False, _cell("""
+    Variant("minimax_value_wrong_player", "minimax_value", False, cell("""
         from functools import lru_cache
 
 
