@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import io
 import os
 import sys
 import tempfile
@@ -113,14 +114,11 @@ def write_grades(*folders: Path, csv_path: Path | None = None) -> Path:
         row["total"] = f"{result.score:g}"
         row["notes"] = " | ".join(result.notes)[:500]
         rows.append(row)
-    buffer = _csv_text(["student", *assignments, "total", "notes"], rows)
-    write_atomically(csv_path, buffer)
+    write_atomically(csv_path, _csv_text(["student", *assignments, "total", "notes"], rows))
     return csv_path
 
 
 def _csv_text(fields: list[str], rows: list[dict]) -> str:
-    import io
-
     text = io.StringIO()
     writer = csv.DictWriter(text, fieldnames=fields, lineterminator="\n")
     writer.writeheader()

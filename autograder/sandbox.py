@@ -67,13 +67,13 @@ class Isolation:
         return self.mode
 
 
-_bwrap_checked: dict[str, bool] = {}
+_probed: dict[str, bool] = {}  # what this machine was found to allow, once per process
 NOBODY = 65534
 
 
 def unprivileged_user_works() -> bool:
     """Whether, as root, this Python can run as the unprivileged user ``nobody``."""
-    if "user" not in _bwrap_checked:
+    if "user" not in _probed:
         ok = False
         if hasattr(os, "geteuid") and os.geteuid() == 0:
             try:
@@ -85,8 +85,8 @@ def unprivileged_user_works() -> bool:
                 ok = probe.returncode == 0
             except (OSError, subprocess.TimeoutExpired):
                 ok = False
-        _bwrap_checked["user"] = ok
-    return _bwrap_checked["user"]
+        _probed["user"] = ok
+    return _probed["user"]
 
 
 def _drop_privileges() -> None:
@@ -105,7 +105,7 @@ def lock_away(paths: tuple[str, ...]) -> None:
 
 def bubblewrap_works() -> bool:
     """Whether bubblewrap is installed and can make a sandbox on this machine."""
-    if "ok" not in _bwrap_checked:
+    if "bwrap" not in _probed:
         path = shutil.which("bwrap")
         ok = False
         if path:
@@ -117,8 +117,8 @@ def bubblewrap_works() -> bool:
                 ok = probe.returncode == 0
             except (OSError, subprocess.TimeoutExpired):
                 ok = False
-        _bwrap_checked["ok"] = ok
-    return _bwrap_checked["ok"]
+        _probed["bwrap"] = ok
+    return _probed["bwrap"]
 
 
 # What every sandboxed Python needs from the system, read-only. Nothing else of the host's

@@ -46,32 +46,6 @@ def ring_model() -> Model:
     return Model(P, R, end)
 
 
-def reward_per_step_model() -> Model:
-    """Two states, a reward on every step and a chance of ending on every step.
-
-    Action 0 earns 1 and action 1 earns 2, but action 1 ends the episode more often (0.4
-    against 0.2); both move to either state at random. Episodes last several steps, so the
-    undiscounted return (what ``episode_returns`` holds) is far from the discounted one.
-    """
-    P = np.array([[[0.7, 0.3], [0.4, 0.6]],
-                  [[0.2, 0.8], [0.5, 0.5]]])
-    R = np.zeros((2, 2, 2))
-    R[:, 0, :] = 1.0
-    R[:, 1, :] = 2.0
-    end = np.zeros((2, 2, 2))
-    end[:, 0, :] = 0.2
-    end[:, 1, :] = 0.4
-    end[1, 0, :] = 0.1
-    return Model(P, R, end)
-
-
-def cleaning_robot_model() -> Model:
-    """The lecture's cleaning robot (states 0 … 5, 0 and 5 terminal), as the grader's Model."""
-    import envs
-
-    return from_mdp(envs.cleaning_robot_mdp())
-
-
 def random_walk_model() -> Model:
     """Sutton & Barto's 5-state random walk (Example 6.2), as the grader's Model."""
     import envs
