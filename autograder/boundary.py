@@ -103,6 +103,12 @@ class Handle:
             raise BoundaryError(f"this {self.type_name} handle is not attached to a worker")
         return self._owner.call_handle(self, args, kwargs)
 
+    def map(self, batch: list[tuple], timeout: float | None = None) -> list:
+        """``[self(*args) for args in batch]`` in one exchange with the worker."""
+        if self._owner is None:
+            raise BoundaryError(f"this {self.type_name} handle is not attached to a worker")
+        return self._owner.map_handle(self, batch, timeout)
+
     def __repr__(self) -> str:
         return f"<{self.type_name} kept in the worker>"
 

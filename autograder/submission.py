@@ -378,6 +378,20 @@ class Submission:
                    "kwargs": boundary.encode(dict(kwargs or {}))}
         return self._exchange(label, request, timeout)
 
+    def map_handle(self, handle: boundary.Handle, batch: list[tuple],
+                   timeout: float | None = None) -> list:
+        """``[handle(*args) for args in batch]``, run in the worker in one exchange."""
+        label = f"the {handle.type_name} that was returned"
+        if handle.generation != self.generation or self._box is None or not self._box.alive():
+            raise WorkerCrashed(f"{label} is gone: its worker was stopped")
+        request = {"op": "map_handle", "id": handle.id,
+                   "batch": boundary.encode([list(args) for args in batch])}
+        values = self._exchange(label, request, timeout)
+        if not isinstance(values, list) or len(values) != len(batch):
+            raise ProtocolViolation(f"{label} answered a batch of {len(batch)} calls with "
+                                    "something else")
+        return values
+
     def _exchange(self, name: str, request: dict, timeout: float | None) -> Any:
         limit = self.timeouts.call if timeout is None else timeout
         started = time.monotonic()

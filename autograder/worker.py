@@ -71,6 +71,8 @@ class Worker:
                 self.run_cells(request["cells"])
             elif op in ("call", "call_handle"):
                 self.reply(self.call(request, handle=op == "call_handle"))
+            elif op == "map_handle":
+                self.reply(self.map_handle(request))
             elif op == "bye":
                 return
             else:
@@ -169,6 +171,28 @@ class Worker:
             return {"ok": True, "value": self._keep(value)}
         try:
             return {"ok": True, "value": boundary.encode(value, keep=self._keep)}
+        except Exception as error:  # noqa: BLE001
+            return {"ok": False, "error": {"type": "BoundaryError", "message": str(error)}}
+
+    def map_handle(self, request: dict) -> dict:
+        """Call a kept value once per argument list of a batch: ``act`` on many observations
+        in one exchange. The first error stops the batch and is reported."""
+        try:
+            target = self._handles[request["id"]]
+            batch = boundary.decode_from_grader(request.get("batch", []), build=self._build)
+            if not isinstance(batch, list) or not all(isinstance(a, list) for a in batch):
+                raise boundary.BoundaryError("a batch is a list of argument lists")
+        except Exception as error:  # noqa: BLE001 - reported to the grader as data
+            return {"ok": False, "error": {"type": "ProtocolError", "message": repr(error)}}
+        try:
+            seed_everything()
+            values = [target(*args) for args in batch]
+        except BaseException as error:  # noqa: BLE001 - the submission's error, as data
+            if isinstance(error, SystemExit | KeyboardInterrupt):
+                error = RuntimeError(f"the function raised {type(error).__name__}")
+            return {"ok": False, "error": describe(error)}
+        try:
+            return {"ok": True, "value": boundary.encode(values)}
         except Exception as error:  # noqa: BLE001
             return {"ok": False, "error": {"type": "BoundaryError", "message": str(error)}}
 
