@@ -80,7 +80,11 @@ class Tensor:
 
 @dataclass(frozen=True)
 class Control:
-    """An ``envs.control`` system, built in the worker as ``envs.control.<name>(**kwargs)``."""
+    """An ``envs.control`` system, built in the worker as ``envs.control.<name>(**kwargs)``.
+
+    ``name`` is one of ``envs.control.SYSTEMS`` (``"EarthMoon"``, ``"LinearQuadratic"``); the
+    matrices among ``kwargs`` cross as arrays: ``Control("EarthMoon", {"x_target": x0})``.
+    """
 
     name: str
     kwargs: dict = field(default_factory=dict)

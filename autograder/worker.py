@@ -245,8 +245,12 @@ def build_spec(tag: str, node: dict, handles: dict[int, Any]) -> Any:
     if tag == "control":
         import envs.control
 
+        system = envs.control.SYSTEMS.get(node["name"])
+        if system is None:
+            raise boundary.BoundaryError(f"envs.control has no system {node['name']!r}; it has "
+                                         f"{', '.join(envs.control.SYSTEMS)}")
         kwargs = boundary.decode_from_grader(node["kwargs"], build=build)
-        return getattr(envs.control, node["name"])(**kwargs)
+        return system(**kwargs)
     if tag == "handle":
         return handles[node["id"]]
     raise boundary.BoundaryError(f"unknown spec {tag!r}")
