@@ -143,9 +143,22 @@ def check(function: str, assignment: str | None = None, namespace: dict | None =
         raise RuntimeError(f"the public checks of {function} could not run (pytest exit {code})")
     failed = [c for c in cases if c.status != "passed"]
     print(summary(function, cases))
+    show_figures(cases)
     if failed:
         raise CheckFailed(f"{len(failed)} of {len(cases)} public checks of {function} failed")
     return None
+
+
+def show_figures(cases: list) -> None:
+    """Draw the figures the checks attached (your values beside the lecture's) in the notebook."""
+    from autograder.plots import FigureError, show
+
+    for case in cases:
+        for spec in case.figures:
+            try:
+                show(spec)
+            except (FigureError, ValueError, TypeError):
+                pass  # a figure that cannot be drawn never hides the summary above
 
 
 def summary(function: str, cases: list) -> str:

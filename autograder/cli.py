@@ -18,8 +18,9 @@ def main(argv: list[str] | None = None) -> int:
     grade.add_argument("--assignment", choices=ASSIGNMENTS)
     grade.add_argument("--select", metavar="FUNCTION",
                        help="grade only the tests of this function (matched exactly)")
-    grade.add_argument("--format", default="text", choices=("gradescope", "junit", "github",
-                                                             "text"))
+    grade.add_argument("--format", default="text",
+                       choices=("gradescope", "junit", "github", "html", "text"),
+                       help="html: one self-contained page with the figures (use --out)")
     grade.add_argument("--out", type=Path, help="write the report here instead of stdout")
     grade.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "user", "none"),
                        help="bubblewrap where it works, else (as root) the unprivileged user "

@@ -103,7 +103,23 @@ def expect_close(got: Any, expected: Any, *, function: str, case: str,
         message += f". Likely mistake: {hint}"
     if expected.size <= 24:
         message += f"\n  expected {_show(expected)}\n  got      {_show(array)}"
+        _attach_comparison(array, expected, function=function, what=what, atol=atol, rtol=rtol)
     raise fail(function, case, message)
+
+
+def _attach_comparison(array: np.ndarray, expected: np.ndarray, *, function: str, what: str,
+                       atol: float, rtol: float) -> None:
+    """A heatmap of a table beside the expected one, which the message shows too."""
+    if expected.ndim not in (1, 2) or expected.size < 2 or not np.all(np.isfinite(array)):
+        return
+    from autograder.plugin import attach_figure
+
+    over_states = "(x" in what
+    attach_figure(kind="heatmap", title=f"{function}: {what}", student=array,
+                  reference=expected, student_label="yours", reference_label="expected",
+                  xlabel=("u" if expected.ndim == 2 else "x") if over_states else "",
+                  ylabel="x" if over_states and expected.ndim == 2 else "",
+                  atol=atol, rtol=rtol)
 
 
 def recognise(array: np.ndarray, mistakes: Iterable[Mistake], *, atol: float, rtol: float

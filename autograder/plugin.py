@@ -17,6 +17,12 @@ Fixtures:
 - ``reference``: the solution notebook, loaded the same way.
 - ``credit``: partial credit; ``credit.award(k, n)`` before a failure keeps k/n of the points.
 - ``each``: ``each(cases, check)`` checks many inputs, keeping partial credit for those right.
+- ``figure``: ``figure({"kind": "heatmap", ...})`` attaches a figure to the test's result,
+  the same as :func:`attach_figure`, which helpers without the fixture can call.
+
+Figures: a figure is a spec of plain data (kinds and fields in :mod:`autograder.plots`); the
+HTML report and ``check()`` in a notebook draw it. A hidden test's figures are kept only when
+it fails, so show in them no more than the failure message says.
 
 The same tests run in two settings: grading (``--submission``), where both fixtures are
 workers, and ``autograder.check`` in a student's kernel, where ``student`` calls the
@@ -139,6 +145,36 @@ def credit(request: pytest.FixtureRequest) -> Credit:
 
 
 _CREDIT = pytest.StashKey[Credit]()
+_FIGURES = pytest.StashKey[list]()
+#: the test running now, so that helpers can attach figures without a fixture
+_current: list[pytest.Item] = []
+MAX_FIGURES = 4
+
+
+def attach_figure(spec: dict | None = None, **fields: Any) -> None:
+    """Attach a figure to the result of the test running now (outside a test: nothing).
+
+    ``attach_figure({"kind": "curve", "title": ..., "series": [...], "milestones": [...]})``,
+    or the same as keywords. The spec is checked and made plain data at once, so a wrong one
+    fails the test that made it. A test keeps its first :data:`MAX_FIGURES` figures, and one
+    table beside another only once (``expect_close`` draws the tables it shows by itself).
+    """
+    from autograder.plots import clean
+
+    spec = clean({**(spec or {}), **fields})
+    if _current:
+        figures = _current[-1].stash.setdefault(_FIGURES, [])
+        same = [f for f in figures if f["kind"] == spec["kind"]
+                and f.get("student") == spec.get("student") is not None
+                and f.get("reference") == spec.get("reference")]
+        if len(figures) < MAX_FIGURES and not same:
+            figures.append(spec)
+
+
+@pytest.fixture
+def figure():
+    """``figure(spec)``: attach a figure to this test's result (see :func:`attach_figure`)."""
+    return attach_figure
 
 
 @pytest.fixture
@@ -206,6 +242,14 @@ class Collector:
             items[:] = kept
 
     @pytest.hookimpl(hookwrapper=True)
+    def pytest_runtest_call(self, item: pytest.Item):
+        _current.append(item)
+        try:
+            yield
+        finally:
+            _current.remove(item)
+
+    @pytest.hookimpl(hookwrapper=True)
     def pytest_runtest_makereport(self, item: pytest.Item, call: pytest.CallInfo):
         outcome = yield
         report = outcome.get_result()
@@ -245,6 +289,9 @@ def _case(item: pytest.Item, call: pytest.CallInfo, report: pytest.TestReport) -
         score = points * (fraction or 0.0)
         status = "failed"
         message = failure_message(item, call.excinfo)
+    figures = item.stash.get(_FIGURES, [])
+    if is_hidden(item) and status == "passed":
+        figures = []
     return Case(
         name=_case_name(item),
         function=_marker_arg(item, "function"),
@@ -254,6 +301,7 @@ def _case(item: pytest.Item, call: pytest.CallInfo, report: pytest.TestReport) -
         hidden=is_hidden(item),
         message=message,
         seconds=round(report.duration, 4),
+        figures=list(figures),
     )
 
 

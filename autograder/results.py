@@ -20,6 +20,8 @@ class Case:
     message: str = ""
     seconds: float = 0.0
     assignment: str = ""
+    #: figure specs (:mod:`autograder.plots`) the test attached; a hidden test's only if it failed
+    figures: list = field(default_factory=list)
 
 
 @dataclass

@@ -97,18 +97,31 @@ def test_q_iteration_step_reproduces_lecture_table(student):
 
 @pytest.mark.function("q_iteration")
 @pytest.mark.points(1)
-def test_q_iteration_converges_to_lecture_q_star(student):
+def test_q_iteration_converges_to_lecture_q_star(student, figure):
     """Does Q-iteration on the cleaning robot reach the lecture's Q*?"""
     got = student.q_iteration(cleaning_robot(), GAMMA)
+    table = as_array(got, function="q_iteration", case="the cleaning robot, γ = 0.5",
+                     what="Q*(x, u) (6, 2)")
+    if table.shape == Q_STAR.shape and np.all(np.isfinite(table)):
+        figure(kind="heatmap", title="Q*(x, u) on the cleaning robot, γ = 0.5",
+               student=table, reference=Q_STAR, reference_label="the lecture's Q*",
+               row_labels=[f"x = {x}" for x in range(6)], col_labels=["left", "right"],
+               atol=1e-6)
     expect_close(got, Q_STAR, function="q_iteration", case="the cleaning robot, γ = 0.5",
                  atol=1e-6, what="Q*(x, u) (6, 2)", labels=xu)
 
 
 @pytest.mark.function("greedy_policy")
 @pytest.mark.points(0.5)
-def test_greedy_policy_of_lecture_q_star(student):
+def test_greedy_policy_of_lecture_q_star(student, figure):
     """Is the policy greedy in the lecture's Q* the lecture's h*?"""
     got = student.greedy_policy(Q_STAR)
+    h = np.asarray(got)
+    if h.shape == H_STAR.shape and h.dtype.kind in "biuf" and np.all(np.isfinite(h)):
+        figure(kind="policy", title="h(x) greedy in the lecture's Q*, on the cleaning robot",
+               student=h[None, :], reference=H_STAR[None, :], reference_label="the lecture's h*",
+               arrows={str(LEFT): "←", str(RIGHT): "→"}, mask=NONTERMINAL[None, :],
+               col_labels=[f"x = {x}" for x in range(6)], row_labels=[""])
     expect_equal_ints(got, H_STAR, function="greedy_policy",
                       case="the lecture's Q* of the cleaning robot", mask=NONTERMINAL,
                       what="h(x), one action index per state (6,)", labels=at_x)

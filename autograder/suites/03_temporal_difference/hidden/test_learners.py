@@ -17,6 +17,7 @@ import pytest
 import envs  # noqa: F401 - registers the course environments
 from autograder.boundary import Env, Rng
 from autograder.feedback import Mistake, as_array, expect_close, fail, state_action
+from autograder.plugin import attach_figure
 from autograder.suites.hidden_lib import td
 from autograder.suites.hidden_lib.tabular import Model, epsilon_greedy_fixed_point, q_star
 
@@ -121,6 +122,7 @@ def check_convergence(student, function, seed):
                     "explore ε-greedily")
         details = (f"\n  expected about {np.round(target, 3).tolist()}"
                    f"\n  got          {np.round(Q, 3).tolist()}")
+        show_run(function, label, Q, returns, target, stats, case)
         if stats["q_error"] > case.q_atol:
             x, u = np.unravel_index(np.argmax(np.abs(Q - target)), Q.shape)
             raise fail(function, label, f"Q should approach {what}; at {state_action((x, u))} "
@@ -136,6 +138,20 @@ def check_convergence(student, function, seed):
                    f"collects {stats['expected_return']:.4g} on average (within "
                    f"{case.return_atol}): episode_returns[m] is the undiscounted sum of the "
                    "rewards collected in episode m")
+
+
+def show_run(function, label, Q, returns, target, stats, case):
+    """The figures of a failed run: its learning curve, and Q beside what it should approach."""
+    start = case.n_episodes - case.last_episodes
+    attach_figure(kind="curve", title=f"{function} on {label}", xlabel="episode m",
+                  ylabel="episode_returns[m]", smooth=25,
+                  series=[{"label": "your episode returns", "y": returns}],
+                  milestones=[{"y": round(stats["expected_return"], 4),
+                               "label": "what the ε-greedy policy of your Q collects"},
+                              {"x": start, "label": f"the last {case.last_episodes} episodes"}])
+    attach_figure(kind="heatmap", title=f"{function}: Q(x, u)", student=Q,
+                  reference=np.round(target, 3), reference_label="expected about",
+                  xlabel="u", ylabel="x", atol=case.q_atol)
 
 
 STATISTICAL = """

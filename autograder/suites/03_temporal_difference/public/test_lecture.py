@@ -11,6 +11,7 @@ import pytest
 import envs  # noqa: F401 - registers the course environments
 from autograder.boundary import Env, Rng
 from autograder.feedback import Mistake, as_array, expect_close, fail
+from autograder.plugin import attach_figure
 
 pytestmark = pytest.mark.timeout(20)
 
@@ -151,6 +152,12 @@ def _check_cleaning_robot_run(function: str, result) -> None:
     Q = as_array(result[0], function=function, case=case, shape=(6, 2), what="Q (6, 2)")
     returns = as_array(result[1], function=function, case=case, shape=(40,),
                        what="episode_returns, one entry per episode (40,)")
+    if np.all(np.isfinite(returns)):
+        attach_figure(kind="curve", title=f"{function} on {case}", xlabel="episode m",
+                      ylabel="episode_returns[m]", smooth=5,
+                      series=[{"label": "your episode returns", "y": returns}],
+                      milestones=[{"y": 5.0, "label": "the trash (5), the best an episode gets"},
+                                  {"y": 1.0, "label": "the power pack (1)"}])
     odd = [float(g) for g in returns if not np.any(np.isclose(g, [0.0, 1.0, 5.0]))]
     if odd:
         raise fail(function, case, f"an episode returned {odd[0]:g}, but each episode ends "
