@@ -116,7 +116,10 @@ def test_q_iteration_converges_to_lecture_q_star(student, figure):
 def test_greedy_policy_of_lecture_q_star(student, figure):
     """Is the policy greedy in the lecture's Q* the lecture's h*?"""
     got = student.greedy_policy(Q_STAR)
-    h = np.asarray(got)
+    try:
+        h = np.asarray(got)
+    except (ValueError, TypeError):  # not an array: the check below says what is wrong
+        h = np.zeros(0)
     if h.shape == H_STAR.shape and h.dtype.kind in "biuf" and np.all(np.isfinite(h)):
         figure(kind="policy", title="h(x) greedy in the lecture's Q*, on the cleaning robot",
                student=h[None, :], reference=H_STAR[None, :], reference_label="the lecture's h*",
