@@ -45,6 +45,23 @@ def main(argv: list[str] | None = None) -> int:
     merge.add_argument("results", type=Path, nargs="+", help="the shards' results folders")
     merge.add_argument("--out", type=Path, required=True)
 
+    course = commands.add_parser(
+        "nbgrader-course", help="lay out an nbgrader course (nbgrader_config.py, source/<id>/)")
+    course.add_argument("dir", type=Path)
+    course.add_argument("--assignment", action="append", choices=ASSIGNMENTS,
+                        help="only this assignment (repeatable; default: every solved one)")
+    course.add_argument("--db-url", help="the gradebook, such as postgresql://user:password@"
+                        "host/db (default: sqlite, gradebook.db inside the course)")
+    course.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "user", "none"))
+
+    bundle = commands.add_parser(
+        "gradescope-bundle", help="write a Gradescope autograder zip (setup.sh, run_autograder)")
+    bundle.add_argument("out", type=Path, help="the .zip to write")
+
+    release = commands.add_parser(
+        "release", help="write the student repository: no solutions, no hidden suites")
+    release.add_argument("out", type=Path, help="the folder to write (must not exist)")
+
     generate = commands.add_parser(
         "generate", help="regenerate assignments/ from solutions/ with nbgrader")
     generate.add_argument("--check", action="store_true",
@@ -58,7 +75,9 @@ def main(argv: list[str] | None = None) -> int:
 
     args = parser.parse_args(argv)
     handlers = {"grade": _grade, "grade-class": _grade_class, "merge": _merge,
-                "generate": _generate, "points": _points, "demo": _demo}
+                "generate": _generate, "points": _points, "demo": _demo,
+                "nbgrader-course": _nbgrader_course, "gradescope-bundle": _gradescope_bundle,
+                "release": _release}
     return handlers[args.command](args)
 
 
@@ -110,6 +129,41 @@ def _merge(args: argparse.Namespace) -> int:
     from autograder.classroom import merge
 
     print(f"merged into {merge(args.results, args.out)}")
+    return 0
+
+
+def _nbgrader_course(args: argparse.Namespace) -> int:
+    from autograder.course import CourseError
+    from autograder.grading import Options
+    from autograder.nbgrader_course import build_course
+
+    try:
+        written = build_course(args.dir, args.assignment, db_url=args.db_url,
+                               options=Options(isolation=args.isolation))
+    except CourseError as error:
+        print(f"autograder: {error}", file=sys.stderr)
+        return 2
+    print(f"nbgrader course in {args.dir}: {', '.join(written)}\n"
+          f"next: cd {args.dir} && nbgrader generate_assignment {written[0]}")
+    return 0
+
+
+def _gradescope_bundle(args: argparse.Namespace) -> int:
+    from autograder.gradescope_bundle import write_bundle
+
+    print(f"Gradescope autograder: {write_bundle(args.out)}")
+    return 0
+
+
+def _release(args: argparse.Namespace) -> int:
+    from autograder.release import ReleaseError, write_release
+
+    try:
+        out = write_release(args.out)
+    except ReleaseError as error:
+        print(f"autograder: {error}", file=sys.stderr)
+        return 2
+    print(f"student repository in {out}")
     return 0
 
 
