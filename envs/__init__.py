@@ -3,10 +3,14 @@
 Importing this package is enough before ``gym.make("rlcourse/CleaningRobot-v0")``. Tabular
 environments expose their model as ``env.unwrapped.mdp``, a :class:`TabularMDP`; the grader's
 ``rlcourse/UnknownMDP-v0`` does not, so that learners must learn.
+
+The systems for optimal control (``EarthMoon``, ``LinearQuadratic``: dynamics, Jacobians and
+costs, no gymnasium environments) are in :mod:`envs.control`.
 """
 
 from gymnasium.envs.registration import register, registry
 
+from envs import control
 from envs.cleaning_robot import cleaning_robot_mdp
 from envs.random_walk import random_walk_mdp
 from envs.recycling_robot import recycling_robot_mdp
@@ -18,6 +22,7 @@ __all__ = [
     "TabularEnv",
     "TabularMDP",
     "cleaning_robot_mdp",
+    "control",
     "random_walk_mdp",
     "recycling_robot_mdp",
 ]
