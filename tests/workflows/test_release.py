@@ -1,0 +1,117 @@
+"""The student release: no solution and no hidden test in it; it installs and its checks run."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import nbformat
+import pytest
+from helpers import REPO, SOLUTION_01, STUDENT_01
+
+from autograder import release
+
+pytestmark = pytest.mark.slow
+
+FILLED = "q_iteration_step"
+
+
+@pytest.fixture(scope="module")
+def released(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("release") / "student-repo"
+    run = subprocess.run([sys.executable, "-m", "autograder.cli", "release", str(out)],
+                         capture_output=True, text=True, cwd=REPO)
+    assert run.returncode == 0, run.stderr
+    return out
+
+
+def test_release_holds_no_solution_and_no_hidden_test(released):
+    """Does the release hold the student notebooks and public suites, and no solution, no
+    hidden suite, no hidden_lib, no hidden test's name?"""
+    files = [p for p in released.rglob("*") if p.is_file()]
+    folders = {p.name for p in released.rglob("*") if p.is_dir()}
+    assert not folders & {"solutions", "hidden", "hidden_lib"}
+    hidden_tests = set()
+    for path in (REPO / "autograder" / "suites").glob("*/hidden/*.py"):
+        hidden_tests |= set(re.findall(r"^def (test_\w+)", path.read_text(), re.M))
+    assert hidden_tests
+    for path in files:
+        text = path.read_text(errors="replace")
+        if path.suffix == ".ipynb":
+            assert "BEGIN SOLUTION" not in text, path
+        assert not [t for t in hidden_tests if t in text], path
+    for assignment in release.released_assignments():
+        name = f"{assignment}/{assignment}.ipynb"
+        assert ((released / "assignments" / name).read_bytes()
+                == (REPO / "assignments" / name).read_bytes())
+        assert list((released / "autograder" / "suites" / assignment / "public").glob("test_*"))
+    workflow = (released / ".github" / "workflows" / "classroom.yml").read_text()
+    assert "classroom-resources/autograding-command-grader@v1" in workflow
+    assert "classroom-resources/autograding-grading-reporter@v1" in workflow
+    assert "download.pytorch.org/whl/cpu" in (released / "README.md").read_text()
+    assert "never come into this repository" in (released / "README.md").read_text()
+
+
+def test_leaks_finds_a_solution_or_a_hidden_suite_slipped_in(released, tmp_path):
+    """Does the leak check, which every release passes, find a solution notebook, a solution
+    pasted into a student notebook, and a hidden suite?"""
+    assert release.leaks(released) == []
+    copy = tmp_path / "copy"
+    shutil.copytree(released, copy)
+    shutil.copy(SOLUTION_01, copy / "answers.ipynb")
+    shutil.copytree(REPO / "autograder" / "suites" / "hidden_lib", copy / "autograder" / "lib")
+    found = "\n".join(release.leaks(copy))
+    assert "answers.ipynb: holds solution code" in found
+    assert "autograder/lib/" in found and "01_dynamic_programming's solution" in found
+
+
+def _filled_notebook(path: Path) -> Path:
+    """The student notebook with FILLED written in, as a student would: the solution's body."""
+    solution = nbformat.read(SOLUTION_01, as_version=4)
+    student = nbformat.read(STUDENT_01, as_version=4)
+    body = next(c.source for c in solution.cells
+                if c.metadata.get("nbgrader", {}).get("grade_id") == FILLED)
+    cell = next(c for c in student.cells
+                if c.metadata.get("nbgrader", {}).get("grade_id") == FILLED)
+    cell.source = "\n".join(line for line in body.splitlines() if "SOLUTION" not in line)
+    nbformat.write(student, path)
+    return path
+
+
+def test_release_installs_in_a_fresh_venv_and_its_public_checks_run(released, tmp_path):
+    """In a fresh virtual environment with only the release installed, do the public checks of
+    a student notebook with one function filled in pass for it and fail for the others, as
+    the GitHub Classroom steps read them?"""
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    install = subprocess.run(
+        [str(python), "-m", "pip", "install", "-q", "--no-compile", "-c",
+         str(released / "constraints.txt"), "-e", str(released)],
+        capture_output=True, text=True, timeout=900)
+    assert install.returncode == 0, install.stdout + install.stderr
+    notebook = _filled_notebook(released / "assignments" / "01_dynamic_programming"
+                                / "01_dynamic_programming.ipynb")
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()  # not the repository: only what the venv installed can be imported
+    run = subprocess.run([str(python), "-m", "autograder.public_checks", "run", str(notebook),
+                          "--out", str(outside / "checks.json")],
+                         capture_output=True, text=True, cwd=outside, timeout=600,
+                         env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)})
+    assert run.returncode == 1, run.stdout + run.stderr
+    assert f"✓ {FILLED}: " in run.stdout and "✗ q_iteration: " in run.stdout
+    verdicts = json.loads((outside / "checks.json").read_text())["01_dynamic_programming"]
+    assert verdicts["problems"] == []
+    assert {f for f, v in verdicts["functions"].items() if v["passed"]} == {FILLED}
+    where = subprocess.run([str(python), "-c", "import autograder; print(autograder.__file__)"],
+                           capture_output=True, text=True, cwd=outside)
+    assert Path(where.stdout.strip()).is_relative_to(released)
+    for function, code in ((FILLED, 0), ("q_iteration", 1)):
+        verdict = subprocess.run([str(python), "-m", "autograder.public_checks", "verdict",
+                                  str(outside / "checks.json"), "01_dynamic_programming",
+                                  function], capture_output=True, text=True, cwd=outside)
+        assert verdict.returncode == code, verdict.stdout
