@@ -57,6 +57,9 @@ def main(argv: list[str] | None = None) -> int:
     bundle = commands.add_parser(
         "gradescope-bundle", help="write a Gradescope autograder zip (setup.sh, run_autograder)")
     bundle.add_argument("out", type=Path, help="the .zip to write")
+    bundle.add_argument("--assignment", choices=ASSIGNMENTS,
+                        help="grade only this assignment's notebook (one Gradescope assignment "
+                        "each); default: whichever notebooks are handed in")
 
     release = commands.add_parser(
         "release", help="write the student repository: no solutions, no hidden suites")
@@ -151,7 +154,7 @@ def _nbgrader_course(args: argparse.Namespace) -> int:
 def _gradescope_bundle(args: argparse.Namespace) -> int:
     from autograder.gradescope_bundle import write_bundle
 
-    print(f"Gradescope autograder: {write_bundle(args.out)}")
+    print(f"Gradescope autograder: {write_bundle(args.out, args.assignment)}")
     return 0
 
 
