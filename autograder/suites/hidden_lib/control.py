@@ -161,7 +161,10 @@ def rollout_mistakes(problem: Problem, U: np.ndarray) -> list[Mistake]:
     no_dt = [np.asarray(problem.x0, dtype=np.float64)]
     for t in range(len(U)):
         no_dt.append(no_dt[-1] + system.f(no_dt[-1], U[t]))
-    return [Mistake("x_{t+1} = x_t + Δt f(x_t, u_t): the step needs its Δt", np.array(no_dt))]
+    float32 = rollout(problem, U).astype(np.float32)
+    return [Mistake("x_{t+1} = x_t + Δt f(x_t, u_t): the step needs its Δt", np.array(no_dt)),
+            Mistake("the states are float32 (or were rounded to it): 07 is float64 throughout",
+                    float32)]
 
 
 def cost_mistakes(problem: Problem, U: np.ndarray) -> list[Mistake]:

@@ -67,13 +67,14 @@ def test_euler_rollout_lecture_trip_without_thrust(student):
     X = as_array(student.euler_rollout(EARTH_MOON, X0, np.zeros((N, 2)), DT),
                  function="euler_rollout", case=case, shape=(N + 1, 4),
                  what="X (N + 1, 4): x₀ … x_N")
+    float32 = "the states are float32 (or were rounded to it): 07 is float64 throughout"
     expect_close(X[0], X0, function="euler_rollout", case=case, atol=1e-12,
-                 what="x₀, the first row of X")
+                 what="x₀, the first row of X", mistakes=[Mistake(float32, np.float32(X0))])
     for t, expected in X_NO_THRUST.items():
-        mistakes = []
+        mistakes = [Mistake(float32, np.float32(expected))]
         if t == 1:
-            mistakes = [Mistake("x_{t+1} = x_t + Δt f(x_t, u_t): the step needs its Δt",
-                                X0 + (np.asarray(expected) - X0) / DT)]
+            mistakes.append(Mistake("x_{t+1} = x_t + Δt f(x_t, u_t): the step needs its Δt",
+                                    X0 + (np.asarray(expected) - X0) / DT))
         expect_close(X[t], expected, function="euler_rollout", case=case, atol=1e-9,
                      rtol=1e-9, what=f"x_{t}", mistakes=mistakes)
 
