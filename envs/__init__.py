@@ -19,6 +19,7 @@ from envs.tabular import TabularEnv, TabularMDP
 __all__ = [
     "COURSE_ENV_IDS",
     "MODEL_ENV_IDS",
+    "TABULAR_ENV_IDS",
     "TabularEnv",
     "TabularMDP",
     "cleaning_robot_mdp",
@@ -32,8 +33,12 @@ COURSE_ENV_IDS = (
     "rlcourse/RecyclingRobot-v0",
     "rlcourse/RandomWalk-v0",
     "rlcourse/UnknownMDP-v0",
+    "rlcourse/LinearQuadratic-v0",
 )
 """The ids of every environment this package registers."""
+
+TABULAR_ENV_IDS = COURSE_ENV_IDS[:4]
+"""The environments with discrete states and actions."""
 
 MODEL_ENV_IDS = COURSE_ENV_IDS[:3]
 """The environments that expose their model as ``env.unwrapped.mdp``."""
@@ -55,6 +60,10 @@ if not all(env_id in registry for env_id in COURSE_ENV_IDS):
         id="rlcourse/RandomWalk-v0",
         entry_point="envs.random_walk:RandomWalkEnv",
         max_episode_steps=1000,
+    )
+    register(
+        id="rlcourse/LinearQuadratic-v0",
+        entry_point="envs.linear_quadratic:LinearQuadraticEnv",
     )
     register(
         id="rlcourse/UnknownMDP-v0",

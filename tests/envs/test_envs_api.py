@@ -10,7 +10,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import envs
-from envs import COURSE_ENV_IDS, MODEL_ENV_IDS, TabularMDP
+from envs import COURSE_ENV_IDS, MODEL_ENV_IDS, TABULAR_ENV_IDS, TabularMDP
 
 
 @pytest.mark.parametrize("env_id", COURSE_ENV_IDS)
@@ -19,6 +19,8 @@ def test_check_env_passes(env_id: str) -> None:
     env = gym.make(env_id)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
+        # Only a recommendation, made for neural policies: the LQ system's u is a velocity.
+        warnings.filterwarnings("ignore", message=".*symmetric and normalized")
         check_env(env.unwrapped, skip_render_check=True)
     env.close()
 
@@ -37,7 +39,7 @@ def _rollout(env: gym.Env, seed: int, actions: np.ndarray) -> list[tuple]:
     return trajectory
 
 
-@pytest.mark.parametrize("env_id", COURSE_ENV_IDS)
+@pytest.mark.parametrize("env_id", TABULAR_ENV_IDS)
 def test_same_seed_same_trajectory(env_id: str) -> None:
     """Do two environments reset with the same seed and fed the same actions agree exactly?"""
     first, second = gym.make(env_id), gym.make(env_id)
@@ -81,7 +83,7 @@ def test_steps_follow_the_model(env_id: str) -> None:
 
 def test_time_limits_come_from_the_registration() -> None:
     """Does each registration set the time limit (100, 200, 1000, 500 steps)?"""
-    limits = {env_id: gym.spec(env_id).max_episode_steps for env_id in COURSE_ENV_IDS}
+    limits = {env_id: gym.spec(env_id).max_episode_steps for env_id in TABULAR_ENV_IDS}
     assert limits == {
         "rlcourse/CleaningRobot-v0": 100,
         "rlcourse/RecyclingRobot-v0": 200,
