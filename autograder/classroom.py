@@ -14,12 +14,13 @@ import io
 import os
 import sys
 import tempfile
-import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import replace
 from pathlib import Path
 
 from autograder.grading import GradingError, Options, grade
 from autograder.notebook import ASSIGNMENTS
+from autograder.progress import Progress
 from autograder.results import Result
 
 RESULT_SUFFIX = ".result.json"
@@ -84,12 +85,18 @@ def grade_class(submissions: Path, out: Path, *, jobs: int = 1,
     mine = [s for s in students_of(submissions) if in_shard(s, shard)]
     todo = [s for s in mine if not result_path(out, s).exists()]
     bar = Progress(len(todo), stream=progress, label=f"grading {len(todo)} of {len(mine)}")
-    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        futures = {pool.submit(grade_student, submissions / s, options): s for s in todo}
-        for future in as_completed(futures):
-            student = futures[future]
-            write_atomically(result_path(out, student), future.result().to_json())
-            bar.step(student)
+    # The reference answers every student's tests alike: once asked, its answers are kept
+    # for the whole class (in a folder only the grader can read, removed at the end).
+    with tempfile.TemporaryDirectory(prefix="autograder-answers-") as answers:
+        os.chmod(answers, 0o700)
+        if options.reference_cache is None:
+            options = replace(options, reference_cache=Path(answers))
+        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            futures = {pool.submit(grade_student, submissions / s, options): s for s in todo}
+            for future in as_completed(futures):
+                student = futures[future]
+                write_atomically(result_path(out, student), future.result().to_json())
+                bar.step(student)
     bar.close()
     write_grades(out)
     return todo
@@ -130,27 +137,3 @@ def merge(folders: list[Path], out: Path) -> Path:
     """Combine the result folders of several shards into one ``grades.csv`` in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     return write_grades(*folders, csv_path=out / "grades.csv")
-
-
-class Progress:
-    """A one-line progress bar with an ETA, on a terminal; plain lines elsewhere."""
-
-    def __init__(self, total: int, *, stream, label: str):
-        self.total, self.done, self.stream, self.label = total, 0, stream, label
-        self.started = time.monotonic()
-        self.tty = hasattr(stream, "isatty") and stream.isatty()
-
-    def step(self, name: str) -> None:
-        self.done += 1
-        elapsed = time.monotonic() - self.started
-        eta = elapsed / self.done * (self.total - self.done)
-        width = 30
-        filled = int(width * self.done / max(self.total, 1))
-        line = (f"{self.label} [{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total}"
-                f"  {elapsed:.0f}s elapsed, ETA {eta:.0f}s  ({name})")
-        print("\r" + line if self.tty else line, end="" if self.tty else "\n",
-              file=self.stream, flush=True)
-
-    def close(self) -> None:
-        if self.tty and self.total:
-            print(file=self.stream)

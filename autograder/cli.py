@@ -40,6 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     klass.add_argument("--jobs", type=int, default=1, help="students graded at once")
     klass.add_argument("--shard", metavar="K/N", help="grade only the K-th of N stable slices")
     klass.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "user", "none"))
+    klass.add_argument("--select", metavar="FUNCTION",
+                       help="grade only the tests of this function (matched exactly)")
 
     merge = commands.add_parser("merge", help="combine shards' results into one grades.csv")
     merge.add_argument("results", type=Path, nargs="+", help="the shards' results folders")
@@ -123,7 +125,7 @@ def _grade_class(args: argparse.Namespace) -> int:
         print(f"autograder: {error}", file=sys.stderr)
         return 2
     graded = grade_class(args.submissions, args.out, jobs=args.jobs, shard=shard,
-                         options=Options(isolation=args.isolation))
+                         options=Options(isolation=args.isolation, select=args.select))
     print(f"graded {len(graded)} students; grades in {args.out / 'grades.csv'}")
     return 0
 

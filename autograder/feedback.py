@@ -23,10 +23,18 @@ class GradingFailure(AssertionError):
 
 @dataclass(frozen=True)
 class Mistake:
-    """A classic mistake: what it is, and the value a submission making it would return."""
+    """A classic mistake: what it is, and the value a submission making it would return.
+
+    ``value`` may be a function of no arguments computing it: it then runs only when a check
+    fails, so an expensive mistake (another fixed point, a call of the reference) costs
+    nothing while submissions pass.
+    """
 
     description: str
     value: Any
+
+    def computed(self) -> Any:
+        return self.value() if callable(self.value) else self.value
 
 
 def state_action(where: tuple) -> str:
@@ -125,7 +133,7 @@ def _attach_comparison(array: np.ndarray, expected: np.ndarray, *, function: str
 def recognise(array: np.ndarray, mistakes: Iterable[Mistake], *, atol: float, rtol: float
               ) -> str | None:
     for mistake in mistakes:
-        candidate = np.asarray(mistake.value, dtype=np.float64)
+        candidate = np.asarray(mistake.computed(), dtype=np.float64)
         if candidate.shape == array.shape and np.allclose(array, candidate, atol=atol, rtol=rtol):
             return mistake.description
     return None

@@ -41,6 +41,8 @@ class Options:
     include_hidden: bool = True
     #: the worker's memory cap; None: the assignment's default (MEMORY_MB)
     memory_mb: int | None = None
+    #: a folder where the reference's answers are kept, shared by gradings (grade-class)
+    reference_cache: Path | None = None
 
 
 # What each assignment's worker may use, in MiB: training with torch needs more.
@@ -175,6 +177,9 @@ def grade_notebook(path: Path, assignment: str, options: Options,
             command += ["--refuse", refuse]
         for hidden in hidden_paths(solutions):
             command += ["--hide", str(hidden)]
+        if options.reference_cache is not None:
+            command += ["--reference-cache", str(options.reference_cache),
+                        "--hide", str(options.reference_cache)]
         env = {**os.environ, "PYTHONPATH": str(REPO), "AUTOGRADER_GRADER": "1"}
         env.pop("AUTOGRADER_GRADING", None)
         run = subprocess.run(command, capture_output=True, text=True, env=env, cwd=scratch)

@@ -31,6 +31,7 @@ kernel's own functions and ``reference`` is not available (public tests never ne
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 from typing import Any
@@ -61,6 +62,8 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     group.addoption("--notebook-timeout", type=float, default=300.0)
     group.addoption("--cell-timeout", type=float, default=60.0)
     group.addoption("--memory-mb", type=int, default=2048, help="the worker's memory cap")
+    group.addoption("--reference-cache",
+                    help="a folder where the reference's answers are kept between gradings")
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -354,12 +357,18 @@ class Grading(Collector):
         self.reference = (Submission(reference, label="the reference solution",
                                      isolation=isolation, timeouts=timeouts, limits=limits)
                           if reference else None)
+        cache = config.getoption("reference_cache")
+        self.answers = (RememberedReference(self.reference, Path(cache) if cache else None)
+                        if self.reference is not None else None)
         config._autograder_session = self
 
     def pytest_sessionstart(self, session: pytest.Session) -> None:
         # Both notebooks start running their cells now, side by side; the first test of each
-        # waits for its cells to finish.
+        # waits for its cells to finish. A reference whose answers are already kept starts
+        # only if a test asks it something new.
         for submission in (self.student, self.reference):
+            if submission is self.reference and self.answers.warm():
+                continue
             if submission is not None:
                 _quietly(submission.start)
 
@@ -369,7 +378,7 @@ class Grading(Collector):
     def reference_backend(self):
         if self.reference is None:
             raise pytest.UsageError("this test needs --reference")
-        return self.reference
+        return self.answers
 
     def pytest_sessionfinish(self, session: pytest.Session) -> None:
         from autograder.sandbox import kill_orphans
@@ -423,6 +432,111 @@ class Grading(Collector):
             isolation=student.isolation_mode,
             errors=errors,
         )
+
+
+class RememberedReference:
+    """The reference solution, answering each distinct call once.
+
+    The reference is deterministic (the worker resets the global seeds before every call, and
+    randomness reaches it only as seeded specs), so the same call always gets the same answer.
+    Within one grading, each distinct call runs once; with a ``folder`` (``grade-class`` gives
+    one to all the students it grades), once per class. Calls that keep a value in the worker,
+    or pass a handle, always go to the worker; so do those that fail.
+    """
+
+    def __init__(self, submission: Any, folder: Path | None):
+        import hashlib
+
+        self.submission = submission
+        digest = hashlib.sha256(submission.path.read_bytes() if submission.path.is_file()
+                                else b"").hexdigest()
+        self.folder = folder / digest[:32] if folder is not None else None
+        self._memory: dict[str, Any] = {}
+
+    def warm(self) -> bool:
+        """Whether answers of this reference are already kept (by an earlier grading)."""
+        return self.folder is not None and self.folder.is_dir() and any(self.folder.iterdir())
+
+    def call(self, name: str, args: tuple = (), kwargs: dict | None = None, *,
+             timeout: float | None = None, grad: list[str] | None = None,
+             keep: bool = False) -> Any:
+        key = None if keep else _call_key(name, args, kwargs, grad)
+        if key is not None:
+            answer = self._recall(key)
+            if answer is not None:
+                return _decode_answer(answer)
+        value = self.submission.call(name, args, kwargs, timeout=timeout, grad=grad, keep=keep)
+        if key is not None:
+            self._remember(key, value)
+        return value
+
+    def __getattr__(self, name: str) -> Any:  # everything else goes to the worker as is
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(self.submission, name)
+
+    def _path(self, key: str) -> Path:
+        return self.folder / f"{key}.json"
+
+    def _recall(self, key: str) -> Any:
+        if key in self._memory:
+            return self._memory[key]
+        if self.folder is None:
+            return None
+        try:
+            answer = json.loads(self._path(key).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        self._memory[key] = answer
+        return answer
+
+    def _remember(self, key: str, value: Any) -> None:
+        from autograder import boundary
+
+        try:
+            answer = {"value": boundary.encode(value)}
+            text = json.dumps(answer, allow_nan=True)
+        except (boundary.BoundaryError, TypeError, ValueError):
+            return
+        if '"$": "handle"' in text:
+            return  # a value only the worker can hold
+        self._memory[key] = answer
+        if self.folder is None:
+            return
+        import os
+        import tempfile
+
+        self.folder.mkdir(parents=True, exist_ok=True)
+        descriptor, temporary = tempfile.mkstemp(dir=self.folder, prefix=".answer-")
+        with os.fdopen(descriptor, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(temporary, self._path(key))
+
+
+def _call_key(name: str, args: tuple, kwargs: dict | None, grad: list[str] | None
+              ) -> str | None:
+    """A digest of a call, or None where it passes something only a worker holds."""
+    import hashlib
+
+    from autograder import boundary
+
+    try:
+        encoded = [name, boundary.encode(list(args)), boundary.encode(dict(kwargs or {})), grad]
+        text = json.dumps(encoded, sort_keys=True, allow_nan=True)
+    except (boundary.BoundaryError, TypeError, ValueError):
+        return None
+    if '"$": "handle"' in text:
+        return None
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _decode_answer(answer: dict) -> Any:
+    from autograder import boundary
+
+    def no_handles(*_):
+        raise boundary.BoundaryError("a kept answer holds no handles")
+
+    return boundary.decode_from_worker(answer["value"], make_handle=no_handles)
 
 
 def _quietly(function) -> None:

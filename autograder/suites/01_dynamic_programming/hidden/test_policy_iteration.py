@@ -21,13 +21,18 @@ def evaluation_mistakes(dp, mdp, h, gamma):
     S = mdp.n_states
     h = np.asarray(h)
     rho = dp.backup(mdp, np.zeros(S), 0.0)
-    # The fixed point of Q(x, u) = ρ(x, u) + γ Σ_x' P[x, u, x'] Q(x', h(x)).
-    same_action = np.zeros_like(rho)
-    for _ in range(3000):
-        same_action = rho + gamma * np.einsum("xuy,yx->xu", mdp.P, same_action[:, h])
+
+    def same_action():
+        # The fixed point of Q(x, u) = ρ(x, u) + γ Σ_x' P[x, u, x'] Q(x', h(x)).
+        Q = np.zeros_like(rho)
+        for _ in range(3000):
+            Q = rho + gamma * np.einsum("xuy,yx->xu", mdp.P, Q[:, h])
+        return Q
+
+    # Computed only when a submission fails (see Mistake): they cost nothing otherwise.
     return [
         Mistake("this is Q*, not Q^h: the backup maximises over u' instead of following h(x')",
-                dp.q_star(mdp, gamma)),
+                lambda: dp.q_star(mdp, gamma)),
         Mistake("a single sweep: iterate until the stopping rule holds", rho),
         Mistake("the backup uses Q(x', h(x)), the current state's action, instead of "
                 "Q(x', h(x'))", same_action),
@@ -64,8 +69,9 @@ def test_policy_evaluation_stopping_rule(student, reference, cleaning_robot):
         expect_close(got, expected, labels=state_action, function="policy_evaluation",
                      case=f'the cleaning robot, γ = 0.5, "always left", max_iters = {max_iters}',
                      what=f"Q_{max_iters}, the iterate after {max_iters} sweeps",
-                     mistakes=[Mistake("one sweep too few", reference.policy_evaluation(
-                         cleaning_robot, always_left, 0.5, max_iters=max_iters - 1))])
+                     mistakes=[Mistake("one sweep too few", lambda m=max_iters: reference
+                                       .policy_evaluation(cleaning_robot, always_left, 0.5,
+                                                          max_iters=m - 1))])
 
 
 def check_policy_iteration(student, dp, mdp, gamma, h0, label):
@@ -101,7 +107,7 @@ def check_policy_iteration(student, dp, mdp, gamma, h0, label):
                  function="policy_iteration", case=label + ", the returned Q",
                  atol=1e-5, what="Q^{h_L} = Q*, shape (S, A)",
                  mistakes=[Mistake("Q is the Q-function of the previous policy, not of h_L",
-                                   dp.q_of_policy(mdp, policies[-2], gamma))]
+                                   lambda: dp.q_of_policy(mdp, policies[-2], gamma))]
                  if len(policies) > 1 else ())
     chosen = target[np.arange(S), h]
     bad = np.flatnonzero(live & (chosen < target.max(axis=1) - 1e-6))

@@ -73,7 +73,7 @@ def test_q_iteration_random_stochastic_mdps(student, reference, random_cases, dp
         expected = dp.q_star(case.mdp, case.gamma)
         got = student.q_iteration(case.mdp, case.gamma)
         mistakes = [Mistake("the iteration stopped after the first backup (Q₁)",
-                            reference.q_iteration(case.mdp, case.gamma, max_iters=1))]
+                            lambda: reference.q_iteration(case.mdp, case.gamma, max_iters=1))]
         expect_close(got, expected, labels=state_action,
                      function="q_iteration", case=case.label, atol=1e-5,
                      rtol=1e-6, what="Q*(x, u), shape (S, A)", mistakes=mistakes)
@@ -92,10 +92,10 @@ def test_q_iteration_stopping_rule(student, reference, cleaning_robot, random_ca
                      case=f"the cleaning robot, γ = 0.5, max_iters = {max_iters}",
                      what=f"Q_{max_iters}, the last iterate after {max_iters} backups",
                      mistakes=[Mistake("one backup too few: after max_iters backups return "
-                                       "the last iterate", reference.q_iteration(
-                                           cleaning_robot, 0.5, max_iters=max_iters - 1)),
-                               Mistake("one backup too many", reference.q_iteration(
-                                   cleaning_robot, 0.5, max_iters=max_iters + 1))])
+                                       "the last iterate", lambda m=max_iters: reference
+                                       .q_iteration(cleaning_robot, 0.5, max_iters=m - 1)),
+                               Mistake("one backup too many", lambda m=max_iters: reference
+                                       .q_iteration(cleaning_robot, 0.5, max_iters=m + 1))])
     # ‖Q₁ − Q₀‖ = 5, ‖Q₂ − Q₁‖ = 2.5, ‖Q₃ − Q₂‖ = 1.25: eps = 1.3 stops at ℓ = 2, returning Q₃.
     expected = reference.q_iteration(cleaning_robot, 0.5, max_iters=3)
     got = student.q_iteration(cleaning_robot, 0.5, eps=1.3)
@@ -103,9 +103,10 @@ def test_q_iteration_stopping_rule(student, reference, cleaning_robot, random_ca
                  case="the cleaning robot, γ = 0.5, eps = 1.3",
                  what="Q₃: the first ℓ with ‖Q_{ℓ+1} − Q_ℓ‖∞ ≤ eps is ℓ = 2, so Q₃ is returned",
                  mistakes=[Mistake("returned Q_ℓ instead of Q_{ℓ+1} when stopping",
-                                   reference.q_iteration(cleaning_robot, 0.5, max_iters=2)),
+                                   lambda: reference.q_iteration(cleaning_robot, 0.5,
+                                                                 max_iters=2)),
                            Mistake("ran on to convergence instead of stopping at eps",
-                                   reference.q_iteration(cleaning_robot, 0.5))])
+                                   lambda: reference.q_iteration(cleaning_robot, 0.5))])
     case = random_cases[2]
     for eps in (0.5, 0.05):
         expected = reference.q_iteration(case.mdp, case.gamma, eps=eps)

@@ -32,7 +32,7 @@ def test_value_iteration_random_stochastic_mdps(student, random_cases, dp, each)
                      mistakes=[Mistake("stopped after one update (V₁ = max_u ρ(x, u))",
                                        rho.max(axis=1)),
                                Mistake("min instead of max over actions",
-                                       _v_min(dp, case.mdp, case.gamma))])
+                                       lambda: _v_min(dp, case.mdp, case.gamma))])
         h = as_array(h, function="value_iteration", case=case.label, shape=(S,), integer=True,
                      what="h, one action index per state")
         chosen = target[np.arange(S), h]
