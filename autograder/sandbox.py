@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import ctypes
 import os
-import resource
 import shutil
 import signal
 import subprocess
@@ -32,6 +31,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import psutil
+
+try:
+    import resource
+except ImportError:  # Windows: no rlimits, and no sandbox; check() still imports this module
+    resource = None
 
 PR_SET_CHILD_SUBREAPER = 36
 

@@ -115,3 +115,15 @@ def test_release_installs_in_a_fresh_venv_and_its_public_checks_run(released, tm
                                   str(outside / "checks.json"), "01_dynamic_programming",
                                   function], capture_output=True, text=True, cwd=outside)
         assert verdict.returncode == code, verdict.stdout
+
+
+def test_the_public_checks_import_without_unix_only_modules():
+    """Do check() and the public checks import where Python has no ``resource``, ``fcntl`` or
+    ``termios`` (Windows), since the student path never sandboxes?"""
+    code = ("import sys, psutil\n"  # psutil brings its own per-platform code
+            "for name in ('resource', 'fcntl', 'termios'):\n"
+            "    sys.modules[name] = None\n"
+            "import autograder.check, autograder.public_checks\n"
+            "print('imported')")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
+    assert run.stdout.strip() == "imported", run.stderr
