@@ -48,6 +48,11 @@ class Kernel:
     def call_handle(self, handle: boundary.Handle, args: tuple, kwargs: dict) -> Any:
         return self._call(handle.type_name, self._handles[handle.id], args, kwargs, None)
 
+    def map_handle(self, handle: boundary.Handle, batch: list[tuple],
+                   timeout: float | None = None) -> list:
+        """``[handle(*args) for args in batch]``, as the worker answers ``Handle.map``."""
+        return [self.call_handle(handle, tuple(args), {}) for args in batch]
+
     def _call(self, name: str, target: Any, args: tuple, kwargs: dict, grad,
               keep: bool = False) -> Any:
         tensors: dict = {}
