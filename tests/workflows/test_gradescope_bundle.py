@@ -85,7 +85,8 @@ def test_run_autograder_grades_the_submission_as_autograder_grade(bundle, tmp_pa
     results = _run_autograder(_autograder_tree(bundle, tmp_path / "autograder", submitted))
 
     # graded by the bundle's own copy of the grader, which has no git checkout around it
-    assert results["extra_data"]["provenance"]["grader_commit"] is None
+    provenance = results["extra_data"]["provenance"]["assignments"][ASSIGNMENT]
+    assert provenance["grader_commit"] is None and provenance["suites_sha256"]
     code, expected, output = grade(submitted)
     assert code == 0, output
     assert results["score"] == expected["score"] < 21
