@@ -62,6 +62,20 @@ def load_reference() -> dict:
     return namespace
 
 
+def StepCounter(env):
+    """``env``, counting its steps in ``.steps`` (PPO takes whole rollouts only)."""
+    import gymnasium as gym
+
+    class Counter(gym.Wrapper):
+        steps = 0
+
+        def step(self, action):
+            self.steps += 1
+            return super().step(action)
+
+    return Counter(env)
+
+
 def evaluate(act, n_episodes: int, seed: int) -> np.ndarray:
     import gymnasium as gym
 
@@ -95,14 +109,14 @@ def run(algo: str, reference: dict, steps: int, seed: int, eval_episodes: int,
         def log(entry: dict) -> None:
             writer.writerow({**entry, "seconds": round(time.perf_counter() - start, 2)})
 
-        env = gym.make(ENV_ID)
+        env = StepCounter(gym.make(ENV_ID))
         env.reset(seed=seed)
         env.action_space.seed(seed)
         act = trainer(env, steps, seed, log=log, **kwargs)
     seconds = time.perf_counter() - start
     returns = evaluate(act, eval_episodes, seed=10_000 + seed)
-    return {"algo": algo, "env": ENV_ID, "steps": steps, "seed": seed,
-            "seconds": round(seconds, 1), "steps_per_s": round(steps / seconds, 1),
+    return {"algo": algo, "env": ENV_ID, "steps": env.steps, "seed": seed,
+            "seconds": round(seconds, 1), "steps_per_s": round(env.steps / seconds, 1),
             "eval_mean": round(float(returns.mean()), 1),
             "eval_std": round(float(returns.std()), 1), "eval_episodes": eval_episodes}
 

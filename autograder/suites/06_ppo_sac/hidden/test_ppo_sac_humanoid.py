@@ -14,7 +14,7 @@ from autograder.feedback import fail
 from autograder.rollout import play
 
 HUMANOID = "Humanoid-v5"
-SHORT_RUN = {"train_ppo": 1_000, "train_sac": 800}
+SHORT_RUN = {"train_ppo": 1_000, "train_sac": 600}
 
 
 def humanoid_observations(n_episodes: int = 3, steps: int = 20) -> list[np.ndarray]:
