@@ -127,20 +127,40 @@ def expected(submissions) -> dict[str, dict[str, float]]:
     return scores
 
 
-def test_source_grade_cells_carry_the_suites_points(tmp_path):
-    """Does each grade cell of the course's source notebook carry its function's points over
-    the public and hidden suites, with nbgrader's config replacing Execute by the sandbox?"""
-    run = cli(sys.executable, "-m", "autograder.cli", "nbgrader-course", str(tmp_path / "c"),
+@pytest.fixture(scope="module")
+def course_dir(tmp_path_factory) -> Path:
+    course = tmp_path_factory.mktemp("nbgrader") / "course"
+    run = cli(sys.executable, "-m", "autograder.cli", "nbgrader-course", str(course),
               "--assignment", ASSIGNMENT)
     assert run.returncode == 0, run.stderr
-    source = tmp_path / "c" / "source" / ASSIGNMENT / SOLUTION.name
+    return course
+
+
+def test_source_grade_cells_carry_the_suites_points(course_dir):
+    """Does each grade cell of the course's source notebook carry its function's points over
+    the public and hidden suites, with nbgrader's config replacing Execute by the sandbox?"""
+    source = course_dir / "source" / ASSIGNMENT / SOLUTION.name
     cells = json.loads(source.read_text())["cells"]
     points = {c["source"] if isinstance(c["source"], str) else "".join(c["source"]):
               c["metadata"]["nbgrader"]["points"]
               for c in cells if c["metadata"].get("nbgrader", {}).get("grade")}
     assert points == {f'check("{f}")': p for f, p in function_points(ASSIGNMENT).items()}
-    config = (tmp_path / "c" / "nbgrader_config.py").read_text()
+    config = (course_dir / "nbgrader_config.py").read_text()
     assert "GradeInSandbox" in config and "Execute.skip_cells_with_tag = 'skip-grading'" in config
+
+
+def test_nbgrader_validate_skips_the_cells_tagged_skip_grading(course_dir, tmp_path):
+    """Where nbgrader runs a notebook itself (`nbgrader validate`, in a kernel), are the cells
+    tagged skip-grading left out, so that a demo that would outlast the timeout costs nothing,
+    and do the check() cells pass without writing to stderr?"""
+    notebook = nbformat.read(SOLUTION, as_version=4)
+    demo = nbformat.v4.new_code_cell("import time\ntime.sleep(600)")
+    demo.metadata["tags"] = ["skip-grading"]
+    notebook.cells.insert(3, demo)
+    path = tmp_path / SOLUTION.name
+    nbformat.write(notebook, path)
+    run = nbgrader(course_dir, "validate", str(path))
+    assert "Success! Your notebook passes all the tests." in run.stdout + run.stderr
 
 
 def test_a_grade_cell_that_is_no_check_is_refused(tmp_path, monkeypatch):
