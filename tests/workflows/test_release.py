@@ -11,6 +11,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+import yaml
 from helpers import REPO, SOLUTION_01, STUDENT_01
 
 from autograder import release
@@ -18,6 +19,8 @@ from autograder import release
 pytestmark = pytest.mark.slow
 
 FILLED = "q_iteration_step"
+GRADER = "classroom-resources/autograding-command-grader@v1"
+REPORTER = "classroom-resources/autograding-grading-reporter@v1"
 
 
 @pytest.fixture(scope="module")
@@ -98,23 +101,35 @@ def test_release_installs_in_a_fresh_venv_and_its_public_checks_run(released, tm
                                 / "01_dynamic_programming.ipynb")
     outside = tmp_path / "elsewhere"
     outside.mkdir()  # not the repository: only what the venv installed can be imported
+    env = {"PATH": f"{venv / 'bin'}:/usr/bin:/bin", "HOME": str(tmp_path)}
     run = subprocess.run([str(python), "-m", "autograder.public_checks", "run", str(notebook),
-                          "--out", str(outside / "checks.json")],
-                         capture_output=True, text=True, cwd=outside, timeout=600,
-                         env={"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)})
+                          "--out", str(outside / "public-checks.json")],
+                         capture_output=True, text=True, cwd=outside, timeout=600, env=env)
     assert run.returncode == 1, run.stdout + run.stderr
     assert f"✓ {FILLED}: " in run.stdout and "✗ q_iteration: " in run.stdout
-    verdicts = json.loads((outside / "checks.json").read_text())["01_dynamic_programming"]
+    verdicts = json.loads((outside / "public-checks.json").read_text())["01_dynamic_programming"]
     assert verdicts["problems"] == []
     assert {f for f, v in verdicts["functions"].items() if v["passed"]} == {FILLED}
     where = subprocess.run([str(python), "-c", "import autograder; print(autograder.__file__)"],
                            capture_output=True, text=True, cwd=outside)
     assert Path(where.stdout.strip()).is_relative_to(released)
-    for function, code in ((FILLED, 0), ("q_iteration", 1)):
-        verdict = subprocess.run([str(python), "-m", "autograder.public_checks", "verdict",
-                                  str(outside / "checks.json"), "01_dynamic_programming",
-                                  function], capture_output=True, text=True, cwd=outside)
-        assert verdict.returncode == code, verdict.stdout
+
+    # The workflow's own Classroom steps for this notebook, run as GitHub would run them.
+    workflow = yaml.safe_load((released / ".github" / "workflows" / "classroom.yml").read_text())
+    steps = workflow["jobs"]["public-checks"]["steps"]
+    graders = [s for s in steps if s.get("uses") == GRADER]
+    reporter = next(s for s in steps if s.get("uses") == REPORTER)
+    ids = [s["id"] for s in graders]
+    assert reporter["with"]["runners"].split(",") == ids
+    assert set(reporter["env"]) == {f"{i.upper()}_RESULTS" for i in ids}
+    ran = {}
+    for step in graders:
+        if " 01_dynamic_programming " in f" {step['with']['command']} ":
+            verdict = subprocess.run(["bash", "-c", step["with"]["command"]], cwd=outside,
+                                     env=env, capture_output=True, text=True)
+            ran[step["with"]["command"].split()[-1]] = verdict.returncode
+            assert int(step["with"]["max-score"]) >= 1
+    assert ran == {f: 0 if f == FILLED else 1 for f in verdicts["functions"]}
 
 
 def test_the_public_checks_import_without_unix_only_modules():
