@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
 
     release = commands.add_parser(
         "release", help="write the student repository: no solutions, no hidden suites")
-    release.add_argument("out", type=Path, help="the folder to write (must not exist)")
+    release.add_argument("out", type=Path, help="the folder to write (new, or empty)")
 
     generate = commands.add_parser(
         "generate", help="regenerate assignments/ from solutions/ with nbgrader")

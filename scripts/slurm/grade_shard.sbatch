@@ -15,8 +15,9 @@ set -euo pipefail
 
 submissions=${1:?usage: sbatch --array=1-N grade_shard.sbatch SUBMISSIONS RESULTS}
 results=${2:?usage: sbatch --array=1-N grade_shard.sbatch SUBMISSIONS RESULTS}
-k=${SLURM_ARRAY_TASK_ID:?run this as a job array: sbatch --array=1-N}
+task=${SLURM_ARRAY_TASK_ID:?run this as a job array: sbatch --array=1-N}
 n=${SLURM_ARRAY_TASK_COUNT:?run this as a job array: sbatch --array=1-N}
+k=$((task - ${SLURM_ARRAY_TASK_MIN:-1} + 1))  # 1..N, whether the array counts from 0 or 1
 autograder=${AUTOGRADER:-autograder}
 
 "$autograder" grade-class "$submissions" --out "$results/shard-$k" \

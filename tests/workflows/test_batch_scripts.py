@@ -46,12 +46,12 @@ EXPECTED = {"ada": "21", "bob": "0", "cyd": "0", "dee": "0", "eve": "0", "fay": 
 
 
 def test_the_slurm_job_array_and_merge_give_every_student_a_grade(klass, tmp_path):
-    """Run as Slurm runs them (array tasks 1..3 of 3, then the merge), do the sbatch scripts
-    shard the class with the CLI and merge it into one grades.csv?"""
+    """Run as Slurm runs them (array tasks 0..2 of `--array=0-2`, then the merge), do the sbatch
+    scripts shard the class with the CLI and merge it into one grades.csv?"""
     results = tmp_path / "results"
-    for k in range(1, N_SHARDS + 1):
-        env = {**ENV, "SLURM_ARRAY_TASK_ID": str(k), "SLURM_ARRAY_TASK_COUNT": str(N_SHARDS),
-               "SLURM_CPUS_PER_TASK": "1"}
+    for task in range(N_SHARDS):
+        env = {**ENV, "SLURM_ARRAY_TASK_ID": str(task), "SLURM_ARRAY_TASK_MIN": "0",
+               "SLURM_ARRAY_TASK_COUNT": str(N_SHARDS), "SLURM_CPUS_PER_TASK": "1"}
         run = subprocess.run(["bash", str(SCRIPTS / "slurm" / "grade_shard.sbatch"),
                               str(klass), str(results)], capture_output=True, text=True, env=env)
         assert run.returncode == 0, run.stdout + run.stderr
