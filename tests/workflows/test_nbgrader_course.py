@@ -80,8 +80,8 @@ def postgres_server() -> str:
     return url
 
 
-@pytest.fixture
-def gradebook_url(request, tmp_path):
+@pytest.fixture(scope="module")  # before the other module fixtures, so a skip costs nothing
+def gradebook_url(request):
     """The gradebook's db_url: None for the course's sqlite, or a new PostgreSQL database."""
     if request.param == "sqlite":
         yield None
