@@ -78,8 +78,11 @@ def grade_student(folder: Path, options: Options) -> Result:
 
 def grade_class(submissions: Path, out: Path, *, jobs: int = 1,
                 shard: tuple[int, int] | None = None, options: Options | None = None,
-                progress=sys.stderr) -> list[str]:
-    """Grade every student of ``submissions`` (of the shard) not yet graded; return them."""
+                progress=sys.stderr, html: bool = False) -> list[str]:
+    """Grade every student of ``submissions`` (of the shard) not yet graded; return them.
+
+    With ``html``, each student also gets ``<student>.html``, the report to hand back.
+    """
     options = options or Options()
     out.mkdir(parents=True, exist_ok=True)
     mine = [s for s in students_of(submissions) if in_shard(s, shard)]
@@ -95,7 +98,12 @@ def grade_class(submissions: Path, out: Path, *, jobs: int = 1,
             futures = {pool.submit(grade_student, submissions / s, options): s for s in todo}
             for future in as_completed(futures):
                 student = futures[future]
-                write_atomically(result_path(out, student), future.result().to_json())
+                result = future.result()
+                if html:
+                    from autograder.reports import html as html_report
+
+                    write_atomically(out / f"{student}.html", html_report(result))
+                write_atomically(result_path(out, student), result.to_json())
                 bar.step(student)
     bar.close()
     write_grades(out)

@@ -42,6 +42,8 @@ def main(argv: list[str] | None = None) -> int:
     klass.add_argument("--isolation", default="auto", choices=("auto", "bwrap", "user", "none"))
     klass.add_argument("--select", metavar="FUNCTION",
                        help="grade only the tests of this function (matched exactly)")
+    klass.add_argument("--html", action="store_true",
+                       help="also write RESULTS/<student>.html, the report to hand back")
 
     merge = commands.add_parser("merge", help="combine shards' results into one grades.csv")
     merge.add_argument("results", type=Path, nargs="+", help="the shards' results folders")
@@ -125,7 +127,8 @@ def _grade_class(args: argparse.Namespace) -> int:
         print(f"autograder: {error}", file=sys.stderr)
         return 2
     graded = grade_class(args.submissions, args.out, jobs=args.jobs, shard=shard,
-                         options=Options(isolation=args.isolation, select=args.select))
+                         options=Options(isolation=args.isolation, select=args.select),
+                         html=args.html)
     print(f"graded {len(graded)} students; grades in {args.out / 'grades.csv'}")
     return 0
 

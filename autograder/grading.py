@@ -7,6 +7,7 @@ back as a JSON file that only the grader's processes can reach.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.metadata
 import os
@@ -139,6 +140,7 @@ def provenance(assignment: str, reference: Path) -> dict:
     }
 
 
+@functools.cache
 def _commit() -> str | None:
     if not (REPO / ".git").exists():
         return None

@@ -1,6 +1,7 @@
 """The grader's four speed figures, measured on the machine this runs on.
 
     .venv/bin/python benchmarks/course_speed.py [--repeat 3] [--students 20] [--quick]
+        [--only course|nbgrader|call|class]
 
 1. Whole course: the wall time to grade every solution notebook through the command line.
 2. Against nbgrader: the wall time of ``autograder grade`` on the 01 solution, divided by that
@@ -8,7 +9,8 @@
    kernel, without our preprocessor), in a throwaway nbgrader course.
 3. Per call: the round trip of one call across the worker boundary with a small array.
 4. Class grading: the speed-up of ``grade-class --jobs 2`` over ``--jobs 1`` on 20 copies of
-   the 01 solution.
+   the 01 solution (in interleaved halves, so that a changing load on a shared machine weighs
+   on both alike).
 
 ``--quick`` runs each measurement at its smallest, on a notebook of one function (min_discount)
 standing in for both the submission and the solution, with two students and a few calls: it
@@ -89,6 +91,9 @@ def quick_subject(folder: Path) -> Subject:
     return Subject((path,), select="min_discount", solutions=folder)
 
 
+MEASUREMENTS = ("course", "nbgrader", "call", "class")
+
+
 @dataclass(frozen=True)
 class Figure:
     name: str
@@ -109,6 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true",
                         help="the smallest run of each measurement, to check the script")
     parser.add_argument("--json", type=Path, help="also write the figures here")
+    parser.add_argument("--only", action="append", choices=MEASUREMENTS,
+                        help="measure only this figure (repeatable)")
     args = parser.parse_args(argv)
     if args.quick:
         args.repeat, args.students, args.calls = 1, 2, 50
@@ -116,8 +123,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f"machine: {machine()}", flush=True)
     with tempfile.TemporaryDirectory() as scratch:
         subject = quick_subject(Path(scratch)) if args.quick else full_course()
-        figures = [whole_course(subject), against_nbgrader(subject, args.repeat),
-                   per_call(args.calls), class_grading(subject, args.students)]
+        measure = {"course": lambda: whole_course(subject),
+                   "nbgrader": lambda: against_nbgrader(subject, args.repeat),
+                   "call": lambda: per_call(args.calls),
+                   "class": lambda: class_grading(subject, args.students)}
+        figures = [measure[name]() for name in MEASUREMENTS
+                   if not args.only or name in args.only]
     print()
     print(table(figures))
     if args.json:
@@ -285,30 +296,41 @@ def per_call(calls: int) -> Figure:
 
 
 def class_grading(subject: Subject, students: int) -> Figure:
-    """``grade-class`` on ``students`` copies of the 01 solution, with --jobs 1 and 2."""
+    """``grade-class`` on ``students`` copies of the 01 solution, with --jobs 1 and 2.
+
+    The class is graded in two halves, in the order (1, A), (2, B), (2, A), (1, B), so that
+    each setting grades every submission once and a load that changes on a shared machine
+    weighs on both settings alike.
+    """
     notebook = subject.notebooks[0]
-    times = {}
+    times = {1: 0.0, 2: 0.0}
     with tempfile.TemporaryDirectory() as scratch:
-        submissions = Path(scratch) / "submissions"
-        for k in range(students):
-            folder = submissions / f"student{k + 1:02d}"
-            folder.mkdir(parents=True)
-            shutil.copy(notebook, folder / notebook.name)
-        for jobs in (1, 2):
-            print(f"class grading: {students} students, --jobs {jobs}", flush=True)
-            out = Path(scratch) / f"results{jobs}"
-            command = [sys.executable, "-m", "autograder.cli", "grade-class", str(submissions),
+        halves = {}
+        for half, count in (("A", (students + 1) // 2), ("B", students // 2)):
+            halves[half] = Path(scratch) / f"class{half}"
+            for k in range(count):
+                folder = halves[half] / f"student{half}{k + 1:02d}"
+                folder.mkdir(parents=True)
+                shutil.copy(notebook, folder / notebook.name)
+        for run, (jobs, half) in enumerate(((1, "A"), (2, "B"), (2, "A"), (1, "B"))):
+            count = len(list(halves[half].iterdir()))
+            if not count:
+                continue
+            print(f"class grading: {count} students, --jobs {jobs}", flush=True)
+            out = Path(scratch) / f"results{run}"
+            command = [sys.executable, "-m", "autograder.cli", "grade-class", str(halves[half]),
                        "--out", str(out), "--jobs", str(jobs), *subject.grade_args()]
             started = time.perf_counter()
             subprocess.run(command, check=True, cwd=REPO, env=subject.env(),
                            stdout=subprocess.DEVNULL)
-            times[jobs] = time.perf_counter() - started
+            times[jobs] += time.perf_counter() - started
             rows = (out / "grades.csv").read_text().splitlines()
-            if len(rows) != students + 1:
-                raise RuntimeError(f"grades.csv has {len(rows) - 1} rows, expected {students}")
+            if len(rows) != count + 1:
+                raise RuntimeError(f"grades.csv has {len(rows) - 1} rows, expected {count}")
     speed_up = times[1] / times[2]
     return Figure(f"class grading ({students} students)", speed_up, "×", "≥ 1.8×",
-                  speed_up >= 1.8, f"--jobs 1 {times[1]:.1f} s, --jobs 2 {times[2]:.1f} s")
+                  speed_up >= 1.8, f"--jobs 1 {times[1]:.1f} s, --jobs 2 {times[2]:.1f} s, "
+                  "each over the whole class, in two interleaved halves")
 
 
 if __name__ == "__main__":

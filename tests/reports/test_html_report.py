@@ -109,6 +109,25 @@ def test_html_report_shows_no_test_code_and_no_hidden_figure_of_a_passed_test(gr
             assert "<img" not in block
 
 
+def test_grade_class_html_writes_a_page_per_student(tmp_path):
+    """Does `grade-class --html` write each student's page beside their result?"""
+    folder = tmp_path / "submissions" / "alice"
+    folder.mkdir(parents=True)
+    make_notebook(folder / "01_dynamic_programming.ipynb", WRONG, base=SOLUTION_01)
+    out = tmp_path / "results"
+    run = subprocess.run([sys.executable, "-m", "autograder.cli", "grade-class",
+                          str(tmp_path / "submissions"), "--out", str(out), "--html",
+                          "--select", "greedy_policy"],
+                         capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    page = (out / "alice.html").read_text(encoding="utf-8")
+    cases = json.loads((out / "alice.result.json").read_text())["cases"]
+    score = sum(case["score"] for case in cases)
+    assert cases and score < sum(case["points"] for case in cases)
+    assert f"<strong id='score'>{score:g}</strong>" in page
+    assert "<td><code>greedy_policy</code></td>" in page and "<img" in page
+
+
 def test_every_figure_kind_draws_a_png():
     """Do the four kinds of figure (heatmap, curve, policy, trajectory) each draw a PNG?"""
     t = np.linspace(0, 2 * np.pi, 300)
