@@ -56,15 +56,24 @@ def _overview(result: Result) -> str:
 def text(result: Result) -> str:
     """A table for people: one row per function, then what failed and why."""
     rows = result.by_function()
+    passed: dict[str, list[int]] = {}
+    for case in result.cases:
+        key = f"{case.assignment}/{case.function}" if result._several() else case.function
+        counts = passed.setdefault(key, [0, 0])
+        counts[0] += case.status == "passed"
+        counts[1] += 1
     width = max([len("function"), *map(len, rows)])
+    rule = f"  {'-' * width}  {'-' * 14}  {'-' * 12}"
     lines = [f"{result.submission}" + (f"  ({result.assignment})" if result.assignment else ""),
-             "", f"  {'function':<{width}}  {'score':>12}"]
-    lines.append(f"  {'-' * width}  {'-' * 12}")
+             "", f"  {'function':<{width}}  {'score':^14}  {'tests passed':>12}", rule]
     for function, (score, points) in rows.items():
-        mark = "✓" if score >= points else "✗"
-        lines.append(f"  {function:<{width}}  {_pts(score):>5} / {_pts(points):<4} {mark}")
-    lines.append(f"  {'-' * width}  {'-' * 12}")
-    lines.append(f"  {'total':<{width}}  {_pts(result.score):>5} / {_pts(result.max_score)}")
+        mark = "✓" if score >= points else ("◐" if score > 0 else "✗")
+        ok, total = passed.get(function, (0, 0))
+        lines.append(f"  {function:<{width}}  {_pts(score):>5} / {_pts(points):<4} {mark}  "
+                     f"{f'{ok} of {total}':>12}")
+    ok = sum(c.status == "passed" for c in result.cases)
+    lines += [rule, f"  {'total':<{width}}  {_pts(result.score):>5} / {_pts(result.max_score):<4}"
+                    f"    {f'{ok} of {len(result.cases)}':>12}"]
     failed = [c for c in result.cases if c.status != "passed"]
     if failed:
         lines += ["", "What to look at:"]

@@ -48,6 +48,8 @@ def test_github_annotations_are_escaped_one_per_line():
 
 
 def test_text_report_totals():
-    """Does the text report show each function's score and the total?"""
+    """Does the text report show each function's score, its tests passed, and the total?"""
     text = render(sample(), "text")
     assert "2.5 / 3" in text and "cell 3 raised" in text
+    row = next(line for line in text.splitlines() if line.strip().startswith("q_iteration "))
+    assert "◐" in row and row.endswith("1 of 2")
