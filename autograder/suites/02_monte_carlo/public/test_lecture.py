@@ -14,6 +14,7 @@ from autograder.feedback import (
     expect_close,
     fail,
 )
+from autograder.plugin import attach_figure
 
 pytestmark = pytest.mark.timeout(30)
 
@@ -146,6 +147,12 @@ def test_mc_control_lecture_demo(student):
     Q = as_array(student.mc_control(env, setting["n_episodes"], setting["gamma"],
                                     setting["epsilon"], Rng(21)),
                  function="mc_control", case=case, shape=(6, 2), what="Q(x, u) (6, 2)")
+    if np.all(np.isfinite(Q)):
+        attach_figure(kind="heatmap", title=f"Q(x, u) after {setting['n_episodes']} trials "
+                      "from x₀ ∈ {2, 3}", student=Q[2:4], reference=Q_EPSILON_GREEDY[2:4],
+                      reference_label="the ε-greedy policy's Q (the lecture's)",
+                      row_labels=["x = 2", "x = 3"], col_labels=["left", "right"],
+                      atol=LECTURE_CONTROL_TOLERANCE, rtol=0)
     error, where = lecture_control_error(Q)
     if error > LECTURE_CONTROL_TOLERANCE:
         hint = ""
