@@ -219,7 +219,10 @@ def html(result: Result) -> str:
         failed = [c for c in cases if c.status != "passed"]
         if failed:
             body.append("<h3>What to look at</h3>")
-            body += [_case_block(c) for c in failed]
+            shown: set[str] = set()
+            for case in failed:
+                body.append(_case_block(case, repeated=case.message in shown))
+                shown.add(case.message)
         pictured = [c for c in cases if c.status == "passed" and c.figures]
         if pictured:
             body.append("<h3>Figures of passed checks</h3>")
@@ -266,14 +269,16 @@ def _score_table(cases: list[Case]) -> str:
             f"<td class='num'>{_pts(points)}</td><td></td></tr></tfoot></table>")
 
 
-def _case_block(case: Case) -> str:
+def _case_block(case: Case, repeated: bool = False) -> str:
     """One test: its name, its message and its figures; never its code."""
     e = _html.escape
     badge = "<span class='badge'>hidden</span>" if case.hidden else ""
     parts = [f"<div class='case {'passed' if case.status == 'passed' else 'failed'}'>",
              f"<div class='name'>{e(case.name)} ({_pts(case.score)}/{_pts(case.points)})"
              f"{badge}</div>"]
-    if case.message:
+    if case.message and repeated:
+        parts.append("<p class='muted'>(the same message as above)</p>")
+    elif case.message:
         parts.append(f"<pre>{e(case.message)}</pre>")
     for spec in case.figures:
         parts.append(_figure(spec))

@@ -128,6 +128,26 @@ def test_grade_class_html_writes_a_page_per_student(tmp_path):
     assert "<td><code>greedy_policy</code></td>" in page and "<img" in page
 
 
+def test_html_report_of_a_folder_has_a_table_per_assignment():
+    """For a folder of two assignments, does the page give each its own table and total, and
+    say a repeated message once?"""
+    from autograder.reports import render
+    from autograder.results import Case, Result
+
+    stub = "q_iteration is not implemented yet"
+    cases = [Case("q_iteration: A?", "q_iteration", 2, 0, "failed", False, stub,
+                  assignment="01_dynamic_programming"),
+             Case("q_iteration: B?", "q_iteration", 1, 0, "failed", True, stub,
+                  assignment="01_dynamic_programming"),
+             Case("sarsa: C?", "sarsa", 3, 3, "passed", False,
+                  assignment="03_temporal_difference")]
+    page = render(Result("student/", None, cases), "html")
+    assert "<h2>01_dynamic_programming</h2>" in page and "<h2>03_temporal_difference</h2>" in page
+    assert page.count("<table class='scores'>") == 2
+    assert "<strong id='score'>3</strong> / 6" in page
+    assert page.count(stub) == 1 and "(the same message as above)" in page
+
+
 def test_every_figure_kind_draws_a_png():
     """Do the four kinds of figure (heatmap, curve, policy, trajectory) each draw a PNG?"""
     t = np.linspace(0, 2 * np.pi, 300)
