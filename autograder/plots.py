@@ -18,7 +18,8 @@ in the result as JSON; the HTML report and ``check()`` in a notebook draw it wit
      "milestones": [{"y": 195, "label": "solved"}, {"x": 300, "y": 195, "label": "by 300"}],
      "smooth": 20}                                                # optional moving average
 
-``policy``: a policy drawn on the grid, one action per cell, beside the expected one::
+``policy``: a policy drawn on the grid, one action per cell, beside the expected one (or any
+grid of symbols, such as a tic-tac-toe board with ``"arrows": {"1": "X", "-1": "O"}``)::
 
     {"kind": "policy", "title": "...", "student": [[0, 1, ...], ...],   # 2-D or 1-D
      "reference": [[...]], "arrows": {"0": "←", "1": "→"},
@@ -281,6 +282,10 @@ def _policy(Figure, spec: dict):
             axes.text(j, i, arrows.get(key, key), ha="center", va="center", fontsize=14)
         axes.set_title(label, fontsize=10)
         _ticks(axes, shape, spec)
+        axes.set_xticks(np.arange(-0.5, shape[1]), minor=True)
+        axes.set_yticks(np.arange(-0.5, shape[0]), minor=True)
+        axes.grid(which="minor", color="white", linewidth=2)
+        axes.tick_params(which="minor", length=0)
     return figure
 
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from autograder.feedback import as_float, fail
+from autograder.plugin import attach_figure
 
 pytestmark = pytest.mark.timeout(60)
 
@@ -197,6 +198,10 @@ def test_greedy_move_wins_against_random_opponent(student):
                 break
             board[int(rng.choice(empty))] = O
             if any(board[i] == board[j] == board[k] == O for i, j, k in LINES):
+                attach_figure(kind="policy", title=f"game {game + 1}: the board when X lost",
+                              student=np.reshape(board, (3, 3)), student_label="O has a line",
+                              arrows={str(X): "X", str(O): "O", str(_): ""},
+                              row_labels=["", "", ""], col_labels=["", "", ""])
                 raise fail("greedy_move", f"game {game + 1} against the random O (V from your "
                            "value_iteration_vs_random, γ = 1)", f"X lost: {picture(board)}. "
                            "A greedy agent never loses against the random opponent")
