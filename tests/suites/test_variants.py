@@ -16,6 +16,7 @@ SETS = {
     "02_monte_carlo": "variants_02",
     "03_temporal_difference": "variants_03",
     "04_tic_tac_toe": "variants_04",
+    "05_reinforce": "variants_05",
     "06_ppo_sac": "variants_06",
     "07_adjoint_shooting": "variants_07",
 }
