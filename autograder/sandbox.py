@@ -277,9 +277,17 @@ class Sandboxed:
     def _tree(self) -> list[psutil.Process]:
         try:
             root = psutil.Process(self.pid)
-            return [root, *root.children(recursive=True)]
+            if not _PROC_CHILDREN:
+                return [root, *root.children(recursive=True)]
         except psutil.Error:
             return []
+        tree = [root]
+        for pid in _descendants(self.pid):
+            try:
+                tree.append(psutil.Process(pid))
+            except psutil.Error:
+                pass
+        return tree
 
     def _watch_memory(self) -> None:
         while self._watching and self.process.poll() is None:
@@ -331,6 +339,31 @@ class Sandboxed:
         self.kill()
         self.output.join()
         shutil.rmtree(self.scratch, ignore_errors=True)
+
+
+def _descendants(pid: int) -> list[int]:
+    """The descendants of ``pid``, from ``/proc/PID/task/TID/children``: a walk of the tree
+    alone, where psutil reads every process of the system (the watchdog does this 10 times a
+    second)."""
+    found, queue = [], [pid]
+    while queue:
+        parent = queue.pop()
+        try:
+            threads = os.listdir(f"/proc/{parent}/task")
+        except OSError:
+            continue
+        for thread in threads:
+            try:
+                with open(f"/proc/{parent}/task/{thread}/children") as children:
+                    pids = [int(child) for child in children.read().split()]
+            except (OSError, ValueError):
+                continue
+            found.extend(pids)
+            queue.extend(pids)
+    return found
+
+
+_PROC_CHILDREN = os.path.exists(f"/proc/{os.getpid()}/task/{os.getpid()}/children")
 
 
 def _reap(pids: set[int], patience: float = 1.0) -> None:
