@@ -367,10 +367,9 @@ class Grading(Collector):
         # waits for its cells to finish. A reference whose answers are already kept starts
         # only if a test asks it something new.
         for submission in (self.student, self.reference):
-            if submission is self.reference and self.answers.warm():
+            if submission is None or (submission is self.reference and self.answers.warm()):
                 continue
-            if submission is not None:
-                _quietly(submission.start)
+            _quietly(submission.start)
 
     def student_backend(self):
         return self.student
