@@ -156,14 +156,14 @@ def check(function: str, assignment: str | None = None, namespace: dict | None =
 
 def show_figures(cases: list) -> None:
     """Draw the figures the checks attached (your values beside the lecture's) in the notebook."""
-    from autograder.plots import FigureError, show
+    from autograder.plots import show
 
     for case in cases:
         for spec in case.figures:
             try:
                 show(spec)
-            except (FigureError, ValueError, TypeError):
-                pass  # a figure that cannot be drawn never hides the summary above
+            except Exception:  # noqa: BLE001 - a figure never hides the summary above
+                pass
 
 
 def summary(function: str, cases: list) -> str:

@@ -287,12 +287,12 @@ def _case_block(case: Case, repeated: bool = False) -> str:
 
 
 def _figure(spec: dict) -> str:
-    from autograder.plots import FigureError, data_uri
+    from autograder.plots import data_uri
 
     e = _html.escape
     title = str(spec.get("title") or spec.get("kind", "figure"))
     try:
         source = data_uri(spec)
-    except (FigureError, ValueError, TypeError) as error:
+    except Exception as error:  # noqa: BLE001 - a figure that cannot be drawn never stops the report
         return f"<p class='muted'>(the figure “{e(title)}” could not be drawn: {e(str(error))})</p>"
     return f"<figure><img alt='{e(title, quote=True)}' src='{source}'></figure>"
