@@ -41,6 +41,7 @@ from __future__ import annotations
 import base64
 import io
 import math
+import textwrap
 from typing import Any
 
 import numpy as np
@@ -136,7 +137,7 @@ def render_png(spec: dict, *, dpi: int = 90) -> bytes:
             "trajectory": _trajectory}[spec["kind"]]
     figure = draw(Figure, spec)
     if spec.get("title"):
-        figure.suptitle(str(spec["title"]), fontsize=11)
+        figure.suptitle(textwrap.fill(str(spec["title"]), 72), fontsize=11)
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")
     return buffer.getvalue()
