@@ -39,7 +39,7 @@ def play(act: Callable | Handle, env_id: str, n_episodes: int, seed: int, *,
     step = 0
     try:
         while running:
-            batch = [(np.asarray(observations[i], dtype=np.float64),) for i in running]
+            batch = [(np.asarray(observations[i]),) for i in running]  # as the env gives them
             if isinstance(act, Handle):
                 actions = act.map(batch, timeout=timeout)
             else:

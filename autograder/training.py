@@ -11,7 +11,7 @@ import numpy as np
 
 from autograder.boundary import Env
 from autograder.feedback import as_array, fail
-from autograder.rollout import play, random_returns
+from autograder.rollout import BadAction, play, random_returns
 
 CARTPOLE = "CartPole-v1"
 EVAL_EPISODES = 100
@@ -54,7 +54,46 @@ def train(student, function: str, seed: int, budget) -> tuple:
 
 def evaluate(act, function: str, seed: int) -> np.ndarray:
     """The returns of the grader's 100 evaluation episodes of ``act`` (seeds from ``seed``)."""
-    return play(act, CARTPOLE, EVAL_EPISODES, seed, function=f"{function}'s act", timeout=120)
+    from autograder.submission import StudentError
+
+    try:
+        return play(act, CARTPOLE, EVAL_EPISODES, seed, function=f"{function}'s act",
+                    timeout=120)
+    except StudentError as error:
+        raise fail(function, f"the grader's {EVAL_EPISODES} evaluation episodes of "
+                   f"{CARTPOLE}", f"act(obs) raised {error.type_name}: {error.message}; the "
+                   "grader passes each observation as the environment returns it (a float32 "
+                   "array of 4)") from None
+    except BadAction as error:
+        raise fail(function, f"the grader's {EVAL_EPISODES} evaluation episodes of "
+                   f"{CARTPOLE}", str(error)) from None
+
+
+NEAR_ZERO = {"train_reinforce": (dict(REINFORCE_BUDGET, n_episodes=1), 100.0),
+             "train_dqn": (100, 60.0)}
+"""Per trainer: a budget too small to learn anything, and the average an untrained policy
+stays below on at least one of the seeds tried."""
+
+
+def require_learning(student, function: str, seeds: tuple[int, ...]) -> None:
+    """Fail unless a near-zero budget plays like an untrained policy on one of ``seeds``: the
+    milestones count only for a policy that learns, so a hand-coded controller earns nothing.
+
+    A correct learner fails this only if an untrained policy of its own plays well on every
+    seed: with probability p per seed, p ** len(seeds).
+    """
+    budget, bar = NEAR_ZERO[function]
+    scores = []
+    for seed in seeds:
+        act, _, _ = train(student, function, seed, budget)
+        scores.append(float(evaluate(act, function, 30_000 + seed).mean()))
+    if min(scores) >= bar:
+        what = "one episode" if function == "train_reinforce" else f"{budget} steps"
+        raise fail(function, f"budgets of {what}, seeds {', '.join(map(str, seeds))}",
+                   f"after {what} of training act already averages {min(scores):.1f} or more "
+                   f"on every seed, above the {bar:g} an untrained policy stays below (random "
+                   "play averages about 22): that is not learned. The milestones count only "
+                   "for a policy that learns from its budget")
 
 
 def curve(function: str, returns: np.ndarray, milestones: tuple, score: float) -> dict:

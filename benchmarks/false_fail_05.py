@@ -2,7 +2,7 @@
 
     python benchmarks/false_fail_05.py lqr            # 3000 seeds of the contract's LQR update
     python benchmarks/false_fail_05.py untrained      # p: how often an untrained policy plays well
-    python benchmarks/false_fail_05.py margins [N]    # the reference trainers over N seeds (20)
+    python benchmarks/false_fail_05.py margins [N] [train_dqn]  # the reference trainers, N seeds
 
 ``lqr`` simulates the contract's update θ ← θ + lr Σ_t (u_t − θx_t)x_t/σ² G_t on the default
 rlcourse/LinearQuadratic-v0 (Δt = 0.2, 5 steps, x₀ = 1), 3000 independent runs at once with the
@@ -98,7 +98,8 @@ def report_untrained(n_seeds: int = 300) -> None:
               f"seeds; the near-zero check's false-fail rate p⁵ = {p**5:.2e}")
 
 
-def report_margins(n_seeds: int = 20) -> None:
+def report_margins(n_seeds: int = 20, names: tuple[str, ...] = ("train_reinforce", "train_dqn")
+                   ) -> None:
     import time
 
     import gymnasium as gym
@@ -107,7 +108,7 @@ def report_margins(n_seeds: int = 20) -> None:
     from autograder.rollout import play
 
     ns = reference_namespace()
-    for name in ("train_reinforce", "train_dqn"):
+    for name in names:
         scores, seconds, lengths = [], [], []
         for seed in track(range(1000, 1000 + n_seeds), label=name):
             env = gym.make("CartPole-v1")
@@ -135,4 +136,5 @@ if __name__ == "__main__":
     elif what == "untrained":
         report_untrained()
     else:
-        report_margins(int(sys.argv[2]) if len(sys.argv) > 2 else 20)
+        report_margins(int(sys.argv[2]) if len(sys.argv) > 2 else 20,
+                       tuple(sys.argv[3:]) or ("train_reinforce", "train_dqn"))

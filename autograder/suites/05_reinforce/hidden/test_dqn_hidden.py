@@ -17,6 +17,7 @@ from autograder.training import (
     curve,
     evaluate,
     milestone_message,
+    require_learning,
     train,
 )
 
@@ -124,8 +125,6 @@ def test_dqn_loss_target_is_a_constant(student):
                  what="∂loss/∂q_values (16, 3)", atol=1e-5, rtol=1e-5)
 
 
-NEAR_ZERO_BUDGET = 100
-NEAR_RANDOM = 60.0
 SEEDS_NEAR_ZERO = (101, 102, 103, 104, 105)
 
 
@@ -144,16 +143,7 @@ def test_train_dqn_milestones(student, credit, figure):
     at most p⁵ where p is the chance that an untrained network balances for 60 steps on
     average; for the reference p = P_UNTRAINED.
     """
-    untrained = []
-    for seed in SEEDS_NEAR_ZERO:
-        act, _, _ = train(student, "train_dqn", seed, NEAR_ZERO_BUDGET)
-        untrained.append(float(evaluate(act, "train_dqn", 30_000 + seed).mean()))
-    if min(untrained) >= NEAR_RANDOM:
-        raise fail("train_dqn", f"budgets of {NEAR_ZERO_BUDGET} steps, seeds "
-                   f"{SEEDS_NEAR_ZERO}", "with 100 steps of training, act already averages "
-                   f"{min(untrained):.1f} or more on every seed: that is not learned (random "
-                   "play averages about 22). The milestones count only for a policy that "
-                   "learns from its budget")
+    require_learning(student, "train_dqn", SEEDS_NEAR_ZERO)
     act, returns, case = train(student, "train_dqn", 7, DQN_BUDGET)
     score = float(evaluate(act, "train_dqn", 40_000).mean())
     figure(curve("train_dqn", returns, DQN_MILESTONES, score))

@@ -20,6 +20,7 @@ from autograder.training import (
     curve,
     evaluate,
     milestone_message,
+    require_learning,
     train,
 )
 
@@ -89,8 +90,6 @@ def test_reinforce_loss_random_episodes(student, each):
     each(cases, check)
 
 
-ONE_EPISODE = dict(REINFORCE_BUDGET, n_episodes=1)
-NEAR_RANDOM = 100.0
 SEEDS_ONE_EPISODE = (201, 202, 203, 204, 205)
 
 
@@ -108,15 +107,7 @@ def test_train_reinforce_milestones(student, credit, figure):
     of the one-episode check is at most p⁵, where p is the chance that a network after one
     update averages 100; for the reference p = P_UNTRAINED.
     """
-    untrained = []
-    for seed in SEEDS_ONE_EPISODE:
-        act, _, _ = train(student, "train_reinforce", seed, ONE_EPISODE)
-        untrained.append(float(evaluate(act, "train_reinforce", 30_000 + seed).mean()))
-    if min(untrained) >= NEAR_RANDOM:
-        raise fail("train_reinforce", f"budgets of one episode, seeds {SEEDS_ONE_EPISODE}",
-                   f"after one episode of training act already averages {min(untrained):.1f} "
-                   "or more on every seed: that is not learned (random play averages about "
-                   "22). The milestones count only for a policy that learns from its budget")
+    require_learning(student, "train_reinforce", SEEDS_ONE_EPISODE)
     act, returns, case = train(student, "train_reinforce", 11, REINFORCE_BUDGET)
     score = float(evaluate(act, "train_reinforce", 40_000).mean())
     figure(curve("train_reinforce", returns, REINFORCE_MILESTONES, score))
