@@ -16,10 +16,13 @@ cells are run here, the demos and checks are not). Three algorithms:
 Each run shows a progress bar and writes, under ``--out``:
 
 - ``<algo>_episodes.csv``: one row per training episode (step, return, length, seconds);
-- ``summary.csv``: per algorithm the steps, seconds, steps per second and the final
-  evaluation return (mean and standard deviation over ``--eval-episodes`` seeded episodes of
-  the deterministic policy);
-- ``learning_curves.png``: the training episode returns against environment steps.
+- ``summary.csv``: per algorithm the steps, seconds, steps per second (of wall time, and
+  per CPU second, which a shared machine does not distort) and the final evaluation return
+  (mean and standard deviation over ``--eval-episodes`` seeded episodes of the deterministic
+  policy);
+- ``learning_curves.png``: the training episode returns against environment steps;
+- with ``--video STEPS``, ``<algo>.gif``: the trained policy for that many steps, rendered
+  headless (``MUJOCO_GL=egl`` unless set otherwise), which the notebook shows.
 
 Torch uses ``--threads`` threads (1 by default, as in grading; a GPU is not used).
 """
@@ -93,7 +96,7 @@ def evaluate(act, n_episodes: int, seed: int) -> np.ndarray:
 
 
 def run(algo: str, reference: dict, steps: int, seed: int, eval_episodes: int,
-        out: Path) -> dict:
+        out: Path, video: int = 0) -> dict:
     import gymnasium as gym
 
     kwargs = dict(HYPERPARAMETERS[algo])
@@ -101,7 +104,7 @@ def run(algo: str, reference: dict, steps: int, seed: int, eval_episodes: int,
         kwargs["learning_starts"] = min(5_000, max(1, steps // 20))
     trainer = reference["train_ppo"] if algo == "ppo" else reference["train_sac"]
     episodes = out / f"{algo}_episodes.csv"
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     with episodes.open("w", newline="") as file:
         writer = csv.DictWriter(file, ["step", "episode_return", "episode_length", "seconds"])
         writer.writeheader()
@@ -113,12 +116,34 @@ def run(algo: str, reference: dict, steps: int, seed: int, eval_episodes: int,
         env.reset(seed=seed)
         env.action_space.seed(seed)
         act = trainer(env, steps, seed, log=log, **kwargs)
-    seconds = time.perf_counter() - start
+    seconds, cpu_seconds = time.perf_counter() - start, time.process_time() - cpu_start
     returns = evaluate(act, eval_episodes, seed=10_000 + seed)
+    if video:
+        record(act, video, out / f"{algo}.gif", seed=20_000 + seed)
     return {"algo": algo, "env": ENV_ID, "steps": env.steps, "seed": seed,
             "seconds": round(seconds, 1), "steps_per_s": round(env.steps / seconds, 1),
+            "cpu_seconds": round(cpu_seconds, 1),
+            "steps_per_cpu_s": round(env.steps / cpu_seconds, 1),
             "eval_mean": round(float(returns.mean()), 1),
             "eval_std": round(float(returns.std()), 1), "eval_episodes": eval_episodes}
+
+
+def record(act, steps: int, path: Path, seed: int) -> None:
+    """A GIF of ``act`` on the Humanoid for ``steps`` steps (every second frame)."""
+    import gymnasium as gym
+    import imageio.v2 as imageio
+
+    env = gym.make(ENV_ID, render_mode="rgb_array", width=320, height=240)
+    obs, _ = env.reset(seed=seed)
+    frames = []
+    for t in range(steps):
+        obs, _, terminated, truncated, _ = env.step(act(obs))
+        if t % 2 == 0:
+            frames.append(env.render())
+        if terminated or truncated:
+            obs, _ = env.reset()
+    env.close()
+    imageio.mimsave(path, frames, duration=2 * 1000 * env.unwrapped.dt, loop=0)
 
 
 def plot(algos: list[str], out: Path) -> None:
@@ -154,10 +179,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--video", type=int, default=0, metavar="STEPS",
+                        help="render the trained policy for STEPS steps into <algo>.gif")
     parser.add_argument("--out", type=Path, default=REPO / "benchmarks" / "results" / "humanoid")
     args = parser.parse_args()
 
     os.environ.pop("AUTOGRADER_GRADING", None)  # keep the progress bars
+    os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering, read when mujoco loads
     import torch
 
     torch.set_num_threads(args.threads)
@@ -165,9 +193,11 @@ def main() -> None:
     reference = load_reference()
     summary = []
     for algo in args.algos:
-        result = run(algo, reference, args.steps, args.seed, args.eval_episodes, args.out)
+        result = run(algo, reference, args.steps, args.seed, args.eval_episodes, args.out,
+                     args.video)
         print(f"{algo}: {result['steps']} steps in {result['seconds']} s "
-              f"({result['steps_per_s']} steps/s), evaluation return "
+              f"({result['steps_per_s']} steps/s; {result['steps_per_cpu_s']} per CPU second), "
+              "evaluation return "
               f"{result['eval_mean']} ± {result['eval_std']}", flush=True)
         summary.append(result)
     with (args.out / "summary.csv").open("w", newline="") as file:

@@ -255,7 +255,7 @@ def test_polyak_update_small_tau(student):
 
 PPO_ENV, PPO_BUDGET, PPO_MILESTONES, PPO_NEAR_RANDOM = ("InvertedPendulum-v5", 20_000,
                                                         (500, 900), 100)
-SAC_ENV, SAC_BUDGET, SAC_MILESTONES, SAC_NEAR_RANDOM = "Pendulum-v1", 4_000, (-400, -250), -800
+SAC_ENV, SAC_BUDGET, SAC_MILESTONES, SAC_NEAR_RANDOM = "Pendulum-v1", 4_000, (-850, -750), -950
 EVAL_EPISODES, EVAL_SEED, TRAIN_SEED = 10, 10_000, 7
 
 
@@ -290,8 +290,9 @@ def test_train_ppo_inverted_pendulum_milestones(student, credit):
     """Trained for 20,000 steps on InvertedPendulum-v5, does the act reach a mean return of 500
     (half the points) and 900 (all) on 10 seeded episodes, after a 0-step run stayed below 100?
 
-    Margin: the reference reached 1000 (the maximum) on all 20 calibration seeds (median 1000,
-    worst 1000), in about 12 s each on this CPU; an untrained policy scores about 22.
+    Margin: the reference's mean return, trained with this budget on 20 calibration seeds
+    (100 … 119) and played on these 10 episodes: median 1000, worst 1000 (20 of 20 at or above
+    900), about 18 s of CPU per run. An untrained policy scores about 22.
     """
     _grade_training(student, credit, "train_ppo", PPO_ENV, PPO_BUDGET, PPO_MILESTONES,
                     PPO_NEAR_RANDOM)
@@ -301,11 +302,14 @@ def test_train_ppo_inverted_pendulum_milestones(student, credit):
 @pytest.mark.points(4)
 @pytest.mark.timeout(300)
 def test_train_sac_pendulum_milestones(student, credit):
-    """Trained for 4,000 steps on Pendulum-v1, does the act reach a mean return of −400 (half
-    the points) and −250 (all) on 10 seeded episodes, after a 0-step run stayed below −800?
+    """Trained for 4,000 steps on Pendulum-v1, does the act reach a mean return of −850 (half
+    the points) and −750 (all) on 10 seeded episodes, after a 0-step run stayed below −950?
 
-    Margin: see the calibration of the reference over 20 seeds in the notebook's closing note;
-    an untrained policy scores about −1200.
+    Margin: the reference's mean return over 20 calibration seeds (100 … 119), played on these
+    10 episodes: median −127, worst −623 (18 of 20 at or above −250), about 34 s of CPU per
+    run. At this budget SAC is sometimes still learning the swing-up (2 of 20 seeds between
+    −650 and −450), so both milestones sit below the worst seed. An untrained policy scores
+    about −1200 (−1160 to −1380).
     """
     _grade_training(student, credit, "train_sac", SAC_ENV, SAC_BUDGET, SAC_MILESTONES,
                     SAC_NEAR_RANDOM)
