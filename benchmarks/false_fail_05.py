@@ -15,6 +15,7 @@ the reference) and play them with the grader's own :func:`autograder.rollout.pla
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -110,7 +111,8 @@ def report_margins(n_seeds: int = 20, names: tuple[str, ...] = ("train_reinforce
     ns = reference_namespace()
     for name in names:
         scores, seconds, lengths = [], [], []
-        for seed in track(range(1000, 1000 + n_seeds), label=name):
+        first = int(os.environ.get("FIRST_SEED", 1000))
+        for seed in track(range(first, first + n_seeds), label=name):
             env = gym.make("CartPole-v1")
             env.reset(seed=seed)
             started = time.process_time()
