@@ -138,10 +138,10 @@ def test_train_dqn_milestones(student, credit, figure):
     an untrained one on at least one of 5 seeds (an average below 60), or no milestone counts:
     a hand-coded controller earns nothing.
 
-    Margin (the reference, 20 training seeds): median MEDIAN, worst WORST; the highest
-    milestone, 100, is well below the worst. The false-fail rate of the near-zero check is
-    at most p⁵ where p is the chance that an untrained network balances for 60 steps on
-    average; for the reference p = P_UNTRAINED.
+    Margin (the reference, 20 training seeds, benchmarks/false_fail_05.py margins): median
+    250.4, worst 206.2; the highest milestone, 100, is half the worst. The false-fail rate of
+    the near-zero check is at most p⁵, where p is the chance that an untrained network
+    averages 60; for the reference p = 0.010 over 300 seeds, so p⁵ = 1e-10.
     """
     require_learning(student, "train_dqn", SEEDS_NEAR_ZERO)
     act, returns, case = train(student, "train_dqn", 7, DQN_BUDGET)

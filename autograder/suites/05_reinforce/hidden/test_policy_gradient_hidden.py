@@ -103,9 +103,11 @@ def test_train_reinforce_milestones(student, credit, figure):
     one of 5 seeds (an average below 100), or no milestone counts: a hand-coded controller earns
     nothing.
 
-    Margin (the reference, 20 training seeds): median MEDIAN, worst WORST. The false-fail rate
-    of the one-episode check is at most p⁵, where p is the chance that a network after one
-    update averages 100; for the reference p = P_UNTRAINED.
+    Margin (the reference, 20 training seeds, benchmarks/false_fail_05.py margins): median
+    500, worst 500, so every milestone up to 475 is below the worst; the reference used a
+    median of 244 episodes (106 to 911) of its 1000. The false-fail rate of the one-episode
+    check is at most p⁵, where p is the chance that a network after one update averages 100;
+    for the reference p = 0.027 over 300 seeds, so p⁵ ≈ 1.4e-8.
     """
     require_learning(student, "train_reinforce", SEEDS_ONE_EPISODE)
     act, returns, case = train(student, "train_reinforce", 11, REINFORCE_BUDGET)

@@ -97,7 +97,8 @@ def test_train_reinforce_budget(student, figure):
     """The grader's budget: 1000 episodes (γ = 0.99, lr = 0.01), then 100 evaluation episodes
     of the grader's own; the milestones are averages of 50, 100, 200, 400 and 475. This check
     earns its point at 475, on a seed of its own, if a budget of one episode plays like an
-    untrained policy (an average below 100) on one of 3 seeds."""
+    untrained policy (an average below 100) on one of 3 seeds (for the reference, a false
+    fail of p³ ≈ 2e-5, p = 0.027)."""
     require_learning(student, "train_reinforce", (301, 302, 303))
     act, returns, case = train(student, "train_reinforce", 0, REINFORCE_BUDGET)
     score = float(evaluate(act, "train_reinforce", 20_000).mean())
@@ -113,7 +114,7 @@ def test_train_dqn_budget(student, figure):
     """The grader's budget: 25 000 steps, then 100 evaluation episodes of the grader's own;
     the milestones are averages of 50 and 100. This check earns its point at 100, on a seed
     of its own, if a budget of 100 steps plays like an untrained policy (an average below 60)
-    on one of 3 seeds."""
+    on one of 3 seeds (for the reference, a false fail of p³ = 1e-6, p = 0.010)."""
     require_learning(student, "train_dqn", (301, 302, 303))
     act, returns, case = train(student, "train_dqn", 0, DQN_BUDGET)
     score = float(evaluate(act, "train_dqn", 20_000).mean())
