@@ -20,3 +20,9 @@ class Variant:
 def cell(text: str) -> str:
     """A notebook cell's source from an indented triple-quoted block."""
     return textwrap.dedent(text).strip() + "\n"
+
+
+def edit(source: str, old: str, new: str) -> str:
+    """``source`` with ``old`` (which must occur) replaced by ``new``: one variant's change."""
+    assert old in source, old
+    return source.replace(old, new)

@@ -32,13 +32,7 @@ Which input exposes each wrong variant:
 
 from __future__ import annotations
 
-from variant import Variant, cell
-
-
-def _edit(source: str, old: str, new: str) -> str:
-    assert old in source, old
-    return source.replace(old, new)
-
+from variant import Variant, cell, edit
 
 # --------------------------------------------------------------------------------------------
 # The update functions
@@ -94,14 +88,14 @@ _UPDATES = (
             return list(V)
         """)),
     Variant("td0_update_bootstraps_on_terminated", "td0_update", False,
-            _edit(_TD0_UPDATE, "r if terminated else r + gamma * V[x_next]",
+            edit(_TD0_UPDATE, "r if terminated else r + gamma * V[x_next]",
                   "r + gamma * V[x_next]"),
             "bootstraps from V(x') when the transition terminated"),
     Variant("td0_update_no_averaging", "td0_update", False,
-            _edit(_TD0_UPDATE, "V[x] += alpha * (target - V[x])", "V[x] = target"),
+            edit(_TD0_UPDATE, "V[x] += alpha * (target - V[x])", "V[x] = target"),
             "V(x) ← r + γV(x'): α is not applied"),
     Variant("td0_update_ignores_gamma", "td0_update", False,
-            _edit(_TD0_UPDATE, "r + gamma * V[x_next]", "r + V[x_next]"), "leaves out γ"),
+            edit(_TD0_UPDATE, "r + gamma * V[x_next]", "r + V[x_next]"), "leaves out γ"),
     Variant("sarsa_update_in_place", "sarsa_update", True, cell(
         """
         import numpy as np
@@ -127,14 +121,14 @@ _UPDATES = (
             return Q.tolist()
         """)),
     Variant("sarsa_update_bootstraps_on_terminated", "sarsa_update", False,
-            _edit(_SARSA_UPDATE, "r if terminated else r + gamma * Q[x_next, u_next]",
+            edit(_SARSA_UPDATE, "r if terminated else r + gamma * Q[x_next, u_next]",
                   "r + gamma * Q[x_next, u_next]"),
             "bootstraps from Q(x', u') when the transition terminated"),
     Variant("sarsa_update_uses_max", "sarsa_update", False,
-            _edit(_SARSA_UPDATE, "gamma * Q[x_next, u_next]", "gamma * Q[x_next].max()"),
+            edit(_SARSA_UPDATE, "gamma * Q[x_next, u_next]", "gamma * Q[x_next].max()"),
             "uses the Q-learning target max_u' Q(x', u')"),
     Variant("sarsa_update_no_averaging", "sarsa_update", False,
-            _edit(_SARSA_UPDATE, "Q[x, u] += alpha * (target - Q[x, u])", "Q[x, u] = target"),
+            edit(_SARSA_UPDATE, "Q[x, u] += alpha * (target - Q[x, u])", "Q[x, u] = target"),
             "Q(x, u) ← r + γQ(x', u'): α is not applied"),
     Variant("q_learning_update_in_place", "q_learning_update", True, cell(
         """
@@ -147,11 +141,11 @@ _UPDATES = (
             return Q
         """)),
     Variant("q_learning_update_bootstraps_on_terminated", "q_learning_update", False,
-            _edit(_Q_LEARNING_UPDATE, "r if terminated else r + gamma * Q[x_next].max()",
+            edit(_Q_LEARNING_UPDATE, "r if terminated else r + gamma * Q[x_next].max()",
                   "r + gamma * Q[x_next].max()"),
             "bootstraps from max_u' Q(x', u') when the transition terminated"),
     Variant("q_learning_update_no_averaging", "q_learning_update", False,
-            _edit(_Q_LEARNING_UPDATE, "Q[x, u] += alpha * (target - Q[x, u])",
+            edit(_Q_LEARNING_UPDATE, "Q[x, u] += alpha * (target - Q[x, u])",
                   "Q[x, u] = target"),
             "Q(x, u) ← r + γ max Q(x', ·): α is not applied"),
 )
@@ -217,16 +211,16 @@ _TD0_PREDICTION_VARIANTS = (
             return V
         """)),
     Variant("td0_prediction_bootstraps_on_terminated", "td0_prediction", False,
-            _edit(_TD0_PREDICTION, "r if terminated else r + gamma * V[x_next]",
+            edit(_TD0_PREDICTION, "r if terminated else r + gamma * V[x_next]",
                   "r + gamma * V[x_next]"),
             "bootstraps from V(x') when the episode terminated in x'"),
     Variant("td0_prediction_ignores_gamma", "td0_prediction", False,
-            _edit(_TD0_PREDICTION, "r + gamma * V[x_next]", "r + V[x_next]"), "leaves out γ"),
+            edit(_TD0_PREDICTION, "r + gamma * V[x_next]", "r + V[x_next]"), "leaves out γ"),
     Variant("td0_prediction_terminal_starts_at_v_init", "td0_prediction", False,
-            _edit(_TD0_PREDICTION, "V[np.asarray(mdp.terminal)] = 0.0", "pass"),
+            edit(_TD0_PREDICTION, "V[np.asarray(mdp.terminal)] = 0.0", "pass"),
             "terminal states start at v_init instead of 0"),
     Variant("td0_prediction_greedy_actions", "td0_prediction", False,
-            _edit(_TD0_PREDICTION, "int(rng.choice(n_actions, p=probs[x]))",
+            edit(_TD0_PREDICTION, "int(rng.choice(n_actions, p=probs[x]))",
                   "int(np.argmax(probs[x]))"),
             "follows the most likely action instead of sampling π(u|x)"),
 )
@@ -269,7 +263,7 @@ _LEARNER = cell(
 
 
 def _learner(name: str, next_value: str) -> str:
-    return _edit(_edit(_LEARNER, "NAME", name), "NEXT", next_value)
+    return edit(edit(_LEARNER, "NAME", name), "NEXT", next_value)
 
 
 _SARSA = _learner("sarsa", "Q[x_next, u_next]")
@@ -281,15 +275,15 @@ _Q_LEARNING = _learner("q_learning", "Q[x_next].max()")
 def _learner_mistakes(function: str, source: str) -> tuple[Variant, ...]:
     return (
         Variant(f"{function}_bootstraps_on_terminated", function, False,
-                _edit(source, "r if terminated else r + gamma *", "r + gamma *"),
+                edit(source, "r if terminated else r + gamma *", "r + gamma *"),
                 "bootstraps from x' when the episode terminated there"),
         Variant(f"{function}_ignores_gamma", function, False,
-                _edit(source, "r + gamma *", "r +"), "leaves out γ"),
+                edit(source, "r + gamma *", "r +"), "leaves out γ"),
         Variant(f"{function}_never_explores", function, False,
-                _edit(source, "if rng.random() < epsilon:", "if False:"),
+                edit(source, "if rng.random() < epsilon:", "if False:"),
                 "ignores ε: always greedy (ties at random)"),
         Variant(f"{function}_discounted_returns", function, False,
-                _edit(source, "episode_returns[m] += r", "episode_returns[m] += gamma**k * r"),
+                edit(source, "episode_returns[m] += r", "episode_returns[m] += gamma**k * r"),
                 "episode_returns holds the discounted return"),
     )
 
@@ -473,16 +467,16 @@ _N_STEP_VARIANTS = (
             return Q, episode_returns
         """)),
     Variant("n_step_sarsa_one_reward_too_few", "n_step_sarsa", False,
-            _edit(_N_STEP, "for i in range(tau + 1, end + 1))", "for i in range(tau + 1, end))"),
+            edit(_N_STEP, "for i in range(tau + 1, end + 1))", "for i in range(tau + 1, end))"),
             "sums one reward too few before bootstrapping"),
     Variant("n_step_sarsa_bootstrap_exponent_n_minus_1", "n_step_sarsa", False,
-            _edit(_N_STEP, "gamma ** (end - tau) * Q", "gamma ** (end - tau - 1) * Q"),
+            edit(_N_STEP, "gamma ** (end - tau) * Q", "gamma ** (end - tau - 1) * Q"),
             "discounts the bootstrap with γ^(n−1) instead of γ^n"),
     Variant("n_step_sarsa_bootstraps_past_termination", "n_step_sarsa", False,
-            _edit(_N_STEP, "if T is None or tau + n < T or cut:", "if True:"),
+            edit(_N_STEP, "if T is None or tau + n < T or cut:", "if True:"),
             "bootstraps from the state where the episode terminated"),
     Variant("n_step_sarsa_discounted_returns", "n_step_sarsa", False,
-            _edit(_N_STEP, "episode_returns[m] = sum(rewards)",
+            edit(_N_STEP, "episode_returns[m] = sum(rewards)",
                   "episode_returns[m] = sum(gamma ** (i - 1) * rewards[i] "
                   "for i in range(1, len(rewards)))"),
             "episode_returns holds the discounted return"),

@@ -17,7 +17,7 @@ Which input exposes each wrong variant:
 
 from __future__ import annotations
 
-from variant import Variant, cell
+from variant import Variant, cell, edit
 
 _TD_TARGET = cell(
     """
@@ -65,10 +65,6 @@ _LQR = cell(
 )
 
 
-def _edit(source: str, old: str, new: str) -> str:
-    assert old in source, old
-    return source.replace(old, new)
-
 
 VARIANTS = [
     # -- td_target ------------------------------------------------------------------------
@@ -79,19 +75,19 @@ VARIANTS = [
             return [r[i] + (0.0 if t[i] else gamma * max(q[i])) for i in range(len(r))]
         """)),
     Variant("td_target_float32", "td_target", True,
-            _edit(_TD_TARGET, "return rewards",
+            edit(_TD_TARGET, "return rewards",
                   "rewards, next_q_values = rewards.float(), next_q_values.float()\n"
                   "    terminated = terminated.float()\n    return rewards")),
     Variant("td_target_bootstraps_terminal", "td_target", False,
-            _edit(_TD_TARGET, "(1 - terminated) * ", ""), "bootstraps from terminal states"),
+            edit(_TD_TARGET, "(1 - terminated) * ", ""), "bootstraps from terminal states"),
     Variant("td_target_mean", "td_target", False,
-            _edit(_TD_TARGET, "next_q_values.max(dim=1).values", "next_q_values.mean(dim=1)"),
+            edit(_TD_TARGET, "next_q_values.max(dim=1).values", "next_q_values.mean(dim=1)"),
             "the mean over actions instead of the max"),
-    Variant("td_target_no_gamma", "td_target", False, _edit(_TD_TARGET, "gamma * ", ""),
+    Variant("td_target_no_gamma", "td_target", False, edit(_TD_TARGET, "gamma * ", ""),
             "forgets γ"),
     # -- dqn_loss -------------------------------------------------------------------------
     Variant("dqn_loss_gather", "dqn_loss", True,
-            _edit(_DQN_LOSS, "taken = q_values[torch.arange(len(actions)), "
+            edit(_DQN_LOSS, "taken = q_values[torch.arange(len(actions)), "
                   "torch.as_tensor(actions)]",
                   "taken = q_values.gather(1, torch.as_tensor(actions).view(-1, 1)).view(-1)")),
     Variant("dqn_loss_detach_and_float32", "dqn_loss", True, cell(
@@ -102,16 +98,16 @@ VARIANTS = [
             return torch.nn.functional.mse_loss(taken, y)
         """)),
     Variant("dqn_loss_through_target", "dqn_loss", False,
-            _edit(_DQN_LOSS, "    with torch.no_grad():\n        y =", "    y ="),
+            edit(_DQN_LOSS, "    with torch.no_grad():\n        y =", "    y ="),
             "differentiates through the target"),
     Variant("dqn_loss_taken_action", "dqn_loss", False,
-            _edit(_DQN_LOSS, "next_q_values.max(dim=1).values",
+            edit(_DQN_LOSS, "next_q_values.max(dim=1).values",
                   "next_q_values[torch.arange(len(actions)), torch.as_tensor(actions)]"),
             "the target uses the taken action instead of the max"),
-    Variant("dqn_loss_sum", "dqn_loss", False, _edit(_DQN_LOSS, ".mean()", ".sum()"),
+    Variant("dqn_loss_sum", "dqn_loss", False, edit(_DQN_LOSS, ".mean()", ".sum()"),
             "sums over the batch instead of averaging"),
     Variant("dqn_loss_bootstraps_terminal", "dqn_loss", False,
-            _edit(_DQN_LOSS, "(1 - terminated) * ", ""), "bootstraps from terminal states"),
+            edit(_DQN_LOSS, "(1 - terminated) * ", ""), "bootstraps from terminal states"),
     # -- discounted_returns ---------------------------------------------------------------
     Variant("discounted_returns_matrix", "discounted_returns", True, cell(
         """
@@ -141,15 +137,15 @@ VARIANTS = [
             return loss
         """)),
     Variant("reinforce_loss_sign", "reinforce_loss", False,
-            _edit(_REINFORCE_LOSS, "return -(", "return ("), "the wrong sign"),
+            edit(_REINFORCE_LOSS, "return -(", "return ("), "the wrong sign"),
     Variant("reinforce_loss_no_discount_factor", "reinforce_loss", False,
-            _edit(_REINFORCE_LOSS, "return -(discounts * G", "return -(G"),
+            edit(_REINFORCE_LOSS, "return -(discounts * G", "return -(G"),
             "the γ^t factor is missing"),
     Variant("reinforce_loss_rewards", "reinforce_loss", False,
-            _edit(_REINFORCE_LOSS, "G = torch.as_tensor(discounted_returns(rewards.numpy(), "
+            edit(_REINFORCE_LOSS, "G = torch.as_tensor(discounted_returns(rewards.numpy(), "
                   "gamma))", "G = rewards"), "rewards in place of the returns"),
     Variant("reinforce_loss_normalised", "reinforce_loss", False,
-            _edit(_REINFORCE_LOSS, "discounts = ", "G = (G - G.mean()) / (G.std() + 1e-8)\n"
+            edit(_REINFORCE_LOSS, "discounts = ", "G = (G - G.mean()) / (G.std() + 1e-8)\n"
                   "    discounts = "), "normalises the returns, which the loss must not do"),
     # -- the trainers ---------------------------------------------------------------------
     Variant("train_reinforce_never_learns", "train_reinforce", False, cell(
@@ -205,13 +201,13 @@ VARIANTS = [
             return np.array(thetas)
         """)),
     Variant("train_lqr_reinforce_descent", "train_lqr_reinforce", False,
-            _edit(_LQR, "theta += lr", "theta -= lr"), "descends the return"),
+            edit(_LQR, "theta += lr", "theta -= lr"), "descends the return"),
     Variant("train_lqr_reinforce_no_exploration", "train_lqr_reinforce", False,
-            _edit(_LQR, "u = theta * x[0] + sigma * rng.standard_normal()", "u = theta * x[0]"),
+            edit(_LQR, "u = theta * x[0] + sigma * rng.standard_normal()", "u = theta * x[0]"),
             "acts with the mean, so the score is always 0"),
     Variant("train_lqr_reinforce_immediate_reward", "train_lqr_reinforce", False,
-            _edit(_LQR, "G = np.cumsum(rs[::-1])[::-1]", "G = np.array(rs)"),
+            edit(_LQR, "G = np.cumsum(rs[::-1])[::-1]", "G = np.array(rs)"),
             "r_t in place of the return G_t"),
     Variant("train_lqr_reinforce_no_sigma_squared", "train_lqr_reinforce", False,
-            _edit(_LQR, "xs / sigma**2 * G", "xs * G"), "the score is missing 1/σ²"),
+            edit(_LQR, "xs / sigma**2 * G", "xs * G"), "the score is missing 1/σ²"),
 ]

@@ -23,13 +23,7 @@ Which input exposes each wrong variant:
 
 from __future__ import annotations
 
-from variant import Variant, cell
-
-
-def _edit(source: str, old: str, new: str) -> str:
-    assert old in source, old
-    return source.replace(old, new)
-
+from variant import Variant, cell, edit
 
 # --------------------------------------------------------------------------------------------
 # euler_rollout
@@ -66,7 +60,7 @@ _ROLLOUTS = (
             return [list(s) for s in states]
         """)),
     Variant("euler_rollout_no_dt", "euler_rollout", False,
-            _edit(_ROLLOUT, "X[t] + dt * system.f(X[t], U[t])", "X[t] + system.f(X[t], U[t])"),
+            edit(_ROLLOUT, "X[t] + dt * system.f(X[t], U[t])", "X[t] + system.f(X[t], U[t])"),
             "x_{t+1} = x_t + f(x_t, u_t), without Δt"),
     Variant("euler_rollout_same_array_every_row", "euler_rollout", False, cell(
         """
@@ -83,10 +77,10 @@ _ROLLOUTS = (
             return np.array(states)
         """), "appends one array updated in place, so every row is the last state"),
     Variant("euler_rollout_next_control", "euler_rollout", False,
-            _edit(_ROLLOUT, "system.f(X[t], U[t])", "system.f(X[t], U[min(t + 1, len(U) - 1)])"),
+            edit(_ROLLOUT, "system.f(X[t], U[t])", "system.f(X[t], U[min(t + 1, len(U) - 1)])"),
             "pairs x_t with u_{t+1}"),
     Variant("euler_rollout_float32", "euler_rollout", False,
-            _edit(_ROLLOUT, "X = np.empty((len(U) + 1, len(x0)))",
+            edit(_ROLLOUT, "X = np.empty((len(U) + 1, len(x0)))",
                   "X = np.empty((len(U) + 1, len(x0)), dtype=np.float32)"),
             "stores the states in float32 (07 demands float64)"),
 )
@@ -123,13 +117,13 @@ _COSTS = (
             return np.array(J + system.l_T(x))
         """)),
     Variant("shooting_cost_no_dt", "shooting_cost", False,
-            _edit(_COST, "return dt * running + system.l_T(X[-1])",
+            edit(_COST, "return dt * running + system.l_T(X[-1])",
                   "return running + system.l_T(X[-1])"), "Σ_t ℓ(x_t, u_t) without Δt"),
     Variant("shooting_cost_no_terminal_cost", "shooting_cost", False,
-            _edit(_COST, "return dt * running + system.l_T(X[-1])", "return dt * running"),
+            edit(_COST, "return dt * running + system.l_T(X[-1])", "return dt * running"),
             "leaves out ℓ_T(x_N)"),
     Variant("shooting_cost_next_state", "shooting_cost", False,
-            _edit(_COST, "system.l(X[t], U[t])", "system.l(X[t + 1], U[t])"),
+            edit(_COST, "system.l(X[t], U[t])", "system.l(X[t + 1], U[t])"),
             "pairs u_t with x_{t+1} in the running cost"),
 )
 
@@ -180,17 +174,17 @@ _ADJOINTS = (
             return (J, grad)
         """)),
     Variant("adjoint_gradient_no_dt_in_sweep", "adjoint_gradient", False,
-            _edit(_ADJOINT, "p = p + dt * (system.l_x(x, u) + system.f_x(x, u).T @ p)",
+            edit(_ADJOINT, "p = p + dt * (system.l_x(x, u) + system.f_x(x, u).T @ p)",
                   "p = p + (system.l_x(x, u) + system.f_x(x, u).T @ p)"),
             "forgets Δt in the sweep"),
     Variant("adjoint_gradient_no_dt_in_gradient", "adjoint_gradient", False,
-            _edit(_ADJOINT, "grad[t] = dt * (system.l_u(x, u) + system.f_u(x, u).T @ p)",
+            edit(_ADJOINT, "grad[t] = dt * (system.l_u(x, u) + system.f_u(x, u).T @ p)",
                   "grad[t] = system.l_u(x, u) + system.f_u(x, u).T @ p"),
             "forgets Δt in the gradient"),
     Variant("adjoint_gradient_starts_from_zero", "adjoint_gradient", False,
-            _edit(_ADJOINT, "p = system.l_T_x(X[N])", "p = np.zeros(len(X[N]))"),
+            edit(_ADJOINT, "p = system.l_T_x(X[N])", "p = np.zeros(len(X[N]))"),
             "starts the sweep from p̂_N = 0"),
-    Variant("adjoint_gradient_uses_p_t", "adjoint_gradient", False, _edit(
+    Variant("adjoint_gradient_uses_p_t", "adjoint_gradient", False, edit(
         _ADJOINT,
         """        grad[t] = dt * (system.l_u(x, u) + system.f_u(x, u).T @ p)
         p = p + dt * (system.l_x(x, u) + system.f_x(x, u).T @ p)""",
@@ -198,10 +192,10 @@ _ADJOINTS = (
         grad[t] = dt * (system.l_u(x, u) + system.f_u(x, u).T @ p)"""),
             "uses p̂_t in place of p̂_{t+1} in the gradient"),
     Variant("adjoint_gradient_drops_the_transpose", "adjoint_gradient", False,
-            _edit(_ADJOINT, "system.f_x(x, u).T @ p", "system.f_x(x, u) @ p"),
+            edit(_ADJOINT, "system.f_x(x, u).T @ p", "system.f_x(x, u) @ p"),
             "drops the transpose of f_x in the sweep"),
     Variant("adjoint_gradient_swapped_pair", "adjoint_gradient", False,
-            _edit(_ADJOINT, "return J, grad", "return grad, J"),
+            edit(_ADJOINT, "return J, grad", "return grad, J"),
             "returns (grad, J)"),
 )
 
@@ -261,27 +255,27 @@ _SHOOTINGS = (
                 U -= (lr / (1 - 0.9 ** k)) * m / denominator
             return U, tuple(costs)
         """)),
-    Variant("direct_shooting_costs_after_the_step", "direct_shooting", False, _edit(
+    Variant("direct_shooting_costs_after_the_step", "direct_shooting", False, edit(
         _SHOOTING, "    return U, costs",
         "    return U, costs[1:] + [adjoint_gradient(system, x0, U, dt)[0]]"),
             "records J(U_{k+1}) instead of J(U_k)"),
-    Variant("direct_shooting_returns_the_previous_iterate", "direct_shooting", False, _edit(_edit(
+    Variant("direct_shooting_returns_the_previous_iterate", "direct_shooting", False, edit(edit(
         _SHOOTING, "        J, g = adjoint_gradient(system, x0, U, dt)",
         "        previous = U\n        J, g = adjoint_gradient(system, x0, U, dt)"),
         "    return U, costs", "    return previous, costs"),
             "returns U_{n_iters − 1}"),
-    Variant("direct_shooting_no_bias_correction", "direct_shooting", False, _edit(_edit(
+    Variant("direct_shooting_no_bias_correction", "direct_shooting", False, edit(edit(
         _SHOOTING, "m_hat = m / (1 - 0.9 ** k)", "m_hat = m"),
         "v_hat = v / (1 - 0.999 ** k)", "v_hat = v"),
             "Adam without the bias correction"),
-    Variant("direct_shooting_swapped_betas", "direct_shooting", False, _edit(_edit(
+    Variant("direct_shooting_swapped_betas", "direct_shooting", False, edit(edit(
         _SHOOTING, "m = 0.9 * m + 0.1 * g", "m = 0.999 * m + 0.001 * g"),
         "v = 0.999 * v + 0.001 * g * g", "v = 0.9 * v + 0.1 * g * g").replace(
             "m_hat = m / (1 - 0.9 ** k)", "m_hat = m / (1 - 0.999 ** k)").replace(
             "v_hat = v / (1 - 0.999 ** k)", "v_hat = v / (1 - 0.9 ** k)"),
             "Adam with β₁ and β₂ swapped"),
     Variant("direct_shooting_gradient_ascent", "direct_shooting", False,
-            _edit(_SHOOTING, "U = U - lr * g", "U = U + lr * g"), "steps up the gradient"),
+            edit(_SHOOTING, "U = U - lr * g", "U = U + lr * g"), "steps up the gradient"),
     Variant("direct_shooting_moves_x0_in_place", "direct_shooting", False, cell(
         """
         import numpy as np
