@@ -8,6 +8,7 @@ name, so that N machines can share a class and :func:`merge` can put their resul
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import io
@@ -22,6 +23,7 @@ from autograder.grading import GradingError, Options, grade
 from autograder.notebook import ASSIGNMENTS
 from autograder.progress import Progress
 from autograder.results import Result
+from autograder.runner import Preloaded
 
 RESULT_SUFFIX = ".result.json"
 
@@ -94,7 +96,13 @@ def grade_class(submissions: Path, out: Path, *, jobs: int = 1,
         os.chmod(answers, 0o700)
         if options.reference_cache is None:
             options = replace(options, reference_cache=Path(answers))
-        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        # Every student's pytest is forked from a server that imported pytest and the suites'
+        # libraries once (a fresh interpreter spends most of a second on them).
+        servers = Preloaded() if options.runner is None else None
+        if servers is not None:
+            options = replace(options, runner=servers)
+        with servers or contextlib.nullcontext(), \
+                ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
             futures = {pool.submit(grade_student, submissions / s, options): s for s in todo}
             for future in as_completed(futures):
                 student = futures[future]

@@ -14,11 +14,13 @@ import os
 import subprocess
 import sys
 import tempfile
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from autograder.notebook import NotebookError, assignment_of, read_notebook
 from autograder.results import Case, Result
+from autograder.runner import fresh
 
 PACKAGE = Path(__file__).resolve().parent
 SUITES = PACKAGE / "suites"
@@ -44,6 +46,10 @@ class Options:
     memory_mb: int | None = None
     #: a folder where the reference's answers are kept, shared by gradings (grade-class)
     reference_cache: Path | None = None
+    #: where pytest runs: ``runner(args, env, cwd) -> (status, output)``; None: a fresh
+    #: interpreter (:func:`autograder.runner.fresh`); grade-class gives a preloaded one
+    runner: Callable[[list[str], dict, str], tuple[int, str]] | None = field(
+        default=None, compare=False, repr=False)
 
 
 # What each assignment's worker may use, in MiB: training with torch needs more.
@@ -159,7 +165,7 @@ def grade_notebook(path: Path, assignment: str, options: Options,
         os.chmod(scratch, 0o700)
         results = Path(scratch) / "result.json"
         command = [
-            sys.executable, "-m", "pytest", *map(str, dirs),
+            *map(str, dirs),
             "-c", str(SUITES / "pytest.ini"), "--rootdir", str(SUITES),
             "-p", "autograder.plugin", "-q", "--no-header", "-p", "no:cacheprovider",
             "--submission", str(path.resolve()),
@@ -182,13 +188,14 @@ def grade_notebook(path: Path, assignment: str, options: Options,
         if options.reference_cache is not None:
             command += ["--reference-cache", str(options.reference_cache),
                         "--hide", str(options.reference_cache)]
-        env = {**os.environ, "PYTHONPATH": str(REPO), "AUTOGRADER_GRADER": "1"}
+        # Only the plugins named here: what else is installed need not load in every grading.
+        env = {**os.environ, "PYTHONPATH": str(REPO), "AUTOGRADER_GRADER": "1",
+               "PYTEST_DISABLE_PLUGIN_AUTOLOAD": "1"}
         env.pop("AUTOGRADER_GRADING", None)
-        run = subprocess.run(command, capture_output=True, text=True, env=env, cwd=scratch)
-        if run.returncode not in (0, 1, 5) or not results.exists():
-            tail = (run.stdout + run.stderr)[-4000:]
+        status, output = (options.runner or fresh)(command, env, scratch)
+        if status not in (0, 1, 5) or not results.exists():
             raise GradingError(f"the suites of {assignment} could not run "
-                               f"(pytest exit {run.returncode}):\n{tail}")
+                               f"(pytest exit {status}):\n{output[-4000:]}")
         result = Result.from_json(results.read_text(encoding="utf-8"))
     result.provenance = provenance(assignment, reference)
     if options.select and not result.cases:

@@ -150,6 +150,11 @@ _CHECK = re.compile(r"""check\(["'](\w+)["']\)""")
 def _as_python(source: str) -> str:
     """The cell as IPython would run it: magics and ``!`` escapes become calls."""
     try:
+        ast.parse(source)
+        return source  # plain Python, which IPython runs as it is
+    except (SyntaxError, ValueError):
+        pass
+    try:
         from IPython.core.inputtransformer2 import TransformerManager
     except ImportError:  # pragma: no cover - IPython is a dependency
         return source

@@ -367,7 +367,8 @@ class Grading(Collector):
         # waits for its cells to finish. A reference whose answers are already kept starts
         # only if a test asks it something new.
         for submission in (self.student, self.reference):
-            if submission is None or (submission is self.reference and self.answers.warm()):
+            if submission is None or (submission is self.reference and
+                                      not self.answers.claim()):
                 continue
             _quietly(submission.start)
 
@@ -385,6 +386,8 @@ class Grading(Collector):
         for submission in (self.student, self.reference):
             if submission is not None:
                 submission.close()
+        if self.answers is not None:
+            self.answers.release()
         kill_orphans()
         path = self.config.getoption("results")
         if path:
@@ -441,7 +444,14 @@ class RememberedReference:
     Within one grading, each distinct call runs once; with a ``folder`` (``grade-class`` gives
     one to all the students it grades), once per class. Calls that keep a value in the worker,
     or pass a handle, always go to the worker; so do those that fail.
+
+    In a class, the first grading to find no answers kept claims the warming: it starts the
+    reference at once, and gradings that start beside it wait for its answers (up to
+    :attr:`WAIT` seconds, once) instead of running a reference of their own.
     """
+
+    WAIT = 30.0
+    WARMING = ".warming"
 
     def __init__(self, submission: Any, folder: Path | None):
         import hashlib
@@ -451,10 +461,68 @@ class RememberedReference:
                                 else b"").hexdigest()
         self.folder = folder / digest[:32] if folder is not None else None
         self._memory: dict[str, Any] = {}
+        self._warming = False  # this grading warms the class's answers
+        self._waited = False  # this grading has waited once for the warming grading
 
     def warm(self) -> bool:
         """Whether answers of this reference are already kept (by an earlier grading)."""
-        return self.folder is not None and self.folder.is_dir() and any(self.folder.iterdir())
+        return self.folder is not None and self.folder.is_dir() and any(
+            p.suffix == ".json" and not p.name.startswith(".") for p in self.folder.iterdir())
+
+    def claim(self) -> bool:
+        """Whether this grading should start the reference now: it keeps no answers, or it
+        is the class's first to need them (the others then wait for its answers)."""
+        import os
+
+        if self.folder is None:
+            return True
+        if self.warm():
+            return False
+        self.folder.mkdir(parents=True, exist_ok=True)
+        marker = self.folder / self.WARMING
+        for _ in range(2):
+            try:
+                descriptor = os.open(marker, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+            except FileExistsError:
+                if self._warmer_alive():
+                    return False
+                marker.unlink(missing_ok=True)  # its grading died: take the warming over
+                continue
+            with os.fdopen(descriptor, "w") as handle:
+                handle.write(str(os.getpid()))
+            self._warming = True
+            return True
+        return False
+
+    def _warmer_alive(self) -> bool:
+        import os
+
+        try:
+            os.kill(int((self.folder / self.WARMING).read_text()), 0)
+        except (OSError, ValueError):
+            return False
+        return True
+
+    def release(self) -> None:
+        """At the end of the grading that warmed the answers: let the others stop waiting."""
+        if self._warming:
+            (self.folder / self.WARMING).unlink(missing_ok=True)
+            self._warming = False
+
+    def _await(self, key: str) -> Any:
+        """The answer to ``key`` from the grading that warms the class, if it comes soon."""
+        if self.folder is None or self._warming or self._waited:
+            return None
+        deadline = time.monotonic() + self.WAIT
+        while time.monotonic() < deadline:
+            answer = self._recall(key)
+            if answer is not None or (self.folder / f"{key}.not-kept").exists():
+                return answer
+            if not self._warmer_alive():
+                break  # done, or gone: this grading asks its own reference
+            time.sleep(0.02)
+        self._waited = True
+        return None
 
     def call(self, name: str, args: tuple = (), kwargs: dict | None = None, *,
              timeout: float | None = None, grad: list[str] | None = None,
@@ -462,11 +530,19 @@ class RememberedReference:
         key = None if keep else _call_key(name, args, kwargs, grad)
         if key is not None:
             answer = self._recall(key)
+            if answer is None:
+                answer = self._await(key)
             if answer is not None:
                 return _decode_answer(answer)
-        value = self.submission.call(name, args, kwargs, timeout=timeout, grad=grad, keep=keep)
-        if key is not None:
-            self._remember(key, value)
+        try:
+            value = self.submission.call(name, args, kwargs, timeout=timeout, grad=grad,
+                                         keep=keep)
+        except BaseException:
+            if key is not None:
+                self._not_kept(key)
+            raise
+        if key is not None and not self._remember(key, value):
+            self._not_kept(key)
         return value
 
     def __getattr__(self, name: str) -> Any:  # everything else goes to the worker as is
@@ -489,19 +565,26 @@ class RememberedReference:
         self._memory[key] = answer
         return answer
 
-    def _remember(self, key: str, value: Any) -> None:
+    def _not_kept(self, key: str) -> None:
+        """Tell the gradings waiting for this answer that it will not come (the call failed,
+        or its value is one only the worker can hold)."""
+        if self._warming:
+            (self.folder / f"{key}.not-kept").touch()
+
+    def _remember(self, key: str, value: Any) -> bool:
+        """Keep the answer; False where it cannot be kept."""
         from autograder import boundary
 
         try:
             answer = {"value": boundary.encode(value)}
             text = json.dumps(answer, allow_nan=True)
         except (boundary.BoundaryError, TypeError, ValueError):
-            return
+            return False
         if '"$": "handle"' in text:
-            return  # a value only the worker can hold
+            return False  # a value only the worker can hold
         self._memory[key] = answer
         if self.folder is None:
-            return
+            return True
         import os
         import tempfile
 
@@ -510,6 +593,7 @@ class RememberedReference:
         with os.fdopen(descriptor, "w", encoding="utf-8") as handle:
             handle.write(text)
         os.replace(temporary, self._path(key))
+        return True
 
 
 def _call_key(name: str, args: tuple, kwargs: dict | None, grad: list[str] | None

@@ -221,12 +221,23 @@ class Sandboxed:
     """A running sandboxed process: ``pid``, its pipes, and how it was stopped, if it was."""
 
     def __init__(self, command: list[str], *, limits: Limits, isolation: Isolation,
-                 pass_fds: tuple[int, ...] = (), env: dict[str, str] | None = None):
+                 pass_fds: tuple[int, ...] = (), env: dict[str, str] | None = None,
+                 private: dict[str, str] | None = None,
+                 seed: dict[str, Path] | None = None):
+        """``private``: environment variables naming places in the process's own ``/tmp``
+        (relative paths, such as ``{"HOME": ""}``); ``seed``: files copied there before it
+        starts (relative path → source), such as caches it would otherwise rebuild."""
         self.limits = limits
         self.stopped_for: str | None = None
         self.scratch = tempfile.mkdtemp(prefix="autograder-scratch-")
         os.chmod(self.scratch, 0o777)
         self.isolation = isolation.resolved()
+        # Under bubblewrap the scratch folder is the process's /tmp; otherwise it is its cwd.
+        tmp = "/tmp" if self.isolation == "bwrap" else self.scratch
+        env = {**(env or os.environ),
+               **{name: os.path.join(tmp, place) if place else tmp
+                  for name, place in (private or {}).items()}}
+        _seed(Path(self.scratch), seed or {})
         if self.isolation == "bwrap":
             sandbox = _bwrap_args(self.scratch, isolation.expose, isolation.hide)
             command = [shutil.which("bwrap"), *sandbox, *command]
@@ -339,6 +350,19 @@ class Sandboxed:
         self.kill()
         self.output.join()
         shutil.rmtree(self.scratch, ignore_errors=True)
+
+
+def _seed(scratch: Path, files: dict[str, Path]) -> None:
+    """Copy ``files`` into ``scratch``, each writable by whoever the process runs as."""
+    for relative, source in files.items():
+        target = scratch / relative
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.chmod(target.parent, 0o777)
+            shutil.copyfile(source, target)
+            os.chmod(target, 0o666)
+        except OSError:  # a cache that cannot be copied is rebuilt by the process
+            pass
 
 
 def _descendants(pid: int) -> list[int]:

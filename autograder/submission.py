@@ -9,6 +9,7 @@ same message, and the worker is restarted for the other functions.
 
 from __future__ import annotations
 
+import functools
 import os
 import select
 import signal
@@ -130,9 +131,7 @@ class Submission:
         responses_r, responses_w = os.pipe()
         env = {
             "PATH": os.environ.get("PATH", "/usr/bin:/bin"),
-            "HOME": "/tmp",
             "MPLBACKEND": "Agg",
-            "MPLCONFIGDIR": "/tmp/.matplotlib",
             "PYTHONDONTWRITEBYTECODE": "1",
             "PYTHONHASHSEED": "0",
             "AUTOGRADER_GRADING": "1",
@@ -148,7 +147,9 @@ class Submission:
         command = [sys.executable, "-m", "autograder.worker", str(requests_r), str(responses_w)]
         try:
             self._box = Sandboxed(command, limits=self.limits, isolation=self.isolation,
-                                  pass_fds=(requests_r, responses_w), env=env)
+                                  pass_fds=(requests_r, responses_w), env=env,
+                                  private={"HOME": "", "MPLCONFIGDIR": ".matplotlib"},
+                                  seed=matplotlib_cache())
         finally:
             os.close(requests_r)
             os.close(responses_w)
@@ -486,3 +487,39 @@ def _error_fields(error: Any) -> dict:
     if not isinstance(error, dict):
         raise ProtocolViolation("the worker sent a malformed error")
     return {key: str(error.get(key, ""))[:4000] for key in ("type", "message", "traceback")}
+
+
+@functools.cache
+def matplotlib_cache() -> dict[str, Path]:
+    """The font list matplotlib builds on its first import, to seed every worker's ``/tmp``.
+
+    A worker's ``/tmp`` starts empty, so each would spend most of a second listing the
+    system's fonts. The grader's interpreter builds the list once per machine and matplotlib
+    version, in its own cache folder, from no submission's code; workers get copies.
+    """
+    import importlib.metadata
+    import subprocess
+    import tempfile
+
+    try:
+        version = importlib.metadata.version("matplotlib")
+    except importlib.metadata.PackageNotFoundError:
+        return {}
+    cache = (Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rlcourse"
+             / f"matplotlib-{version}")
+    found = sorted(cache.glob("fontlist-*.json"))
+    if not found:
+        try:
+            cache.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryDirectory(dir=cache) as build:
+                subprocess.run([sys.executable, "-c", "import matplotlib.font_manager"],
+                               env={"PATH": os.environ.get("PATH", "/usr/bin:/bin"),
+                                    "HOME": build, "MPLCONFIGDIR": build,
+                                    "MPLBACKEND": "Agg"},
+                               capture_output=True, timeout=120, check=True)
+                for made in Path(build).glob("fontlist-*.json"):
+                    os.replace(made, cache / made.name)  # atomic: graders may race here
+        except (OSError, subprocess.SubprocessError):
+            return {}
+        found = sorted(cache.glob("fontlist-*.json"))
+    return {f".matplotlib/{path.name}": path for path in found}

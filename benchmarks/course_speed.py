@@ -8,9 +8,9 @@
    of plain nbgrader's ``nbgrader autograde`` of the same notebook (its cells run in a Jupyter
    kernel, without our preprocessor), in a throwaway nbgrader course.
 3. Per call: the round trip of one call across the worker boundary with a small array.
-4. Class grading: the speed-up of ``grade-class --jobs 2`` over ``--jobs 1`` on 20 copies of
-   the 01 solution (in interleaved halves, so that a changing load on a shared machine weighs
-   on both alike).
+4. Class grading: the speed-up of ``grade-class --jobs 2`` over ``--jobs 1`` on a class of 20
+   copies of the 01 solution (graded in the order 1, 2, 2, 1, so that a changing load on a
+   shared machine weighs on both alike).
 
 ``--quick`` runs each measurement at its smallest, on a notebook of one function (min_discount)
 standing in for both the submission and the solution, with two students and a few calls: it
@@ -296,41 +296,38 @@ def per_call(calls: int) -> Figure:
 
 
 def class_grading(subject: Subject, students: int) -> Figure:
-    """``grade-class`` on ``students`` copies of the 01 solution, with --jobs 1 and 2.
+    """``grade-class`` on a class of ``students`` copies of the 01 solution, with --jobs 1
+    and 2.
 
-    The class is graded in two halves, in the order (1, A), (2, B), (2, A), (1, B), so that
-    each setting grades every submission once and a load that changes on a shared machine
-    weighs on both settings alike.
+    The class is graded four times, in the order --jobs 1, 2, 2, 1, so that a load that
+    changes on a shared machine weighs on both settings alike; each setting's time is the
+    mean of its two runs.
     """
     notebook = subject.notebooks[0]
-    times = {1: 0.0, 2: 0.0}
+    times: dict[int, list[float]] = {1: [], 2: []}
     with tempfile.TemporaryDirectory() as scratch:
-        halves = {}
-        for half, count in (("A", (students + 1) // 2), ("B", students // 2)):
-            halves[half] = Path(scratch) / f"class{half}"
-            for k in range(count):
-                folder = halves[half] / f"student{half}{k + 1:02d}"
-                folder.mkdir(parents=True)
-                shutil.copy(notebook, folder / notebook.name)
-        for run, (jobs, half) in enumerate(((1, "A"), (2, "B"), (2, "A"), (1, "B"))):
-            count = len(list(halves[half].iterdir()))
-            if not count:
-                continue
-            print(f"class grading: {count} students, --jobs {jobs}", flush=True)
+        klass = Path(scratch) / "class"
+        for k in range(students):
+            folder = klass / f"student{k + 1:02d}"
+            folder.mkdir(parents=True)
+            shutil.copy(notebook, folder / notebook.name)
+        for run, jobs in enumerate((1, 2, 2, 1)):
+            print(f"class grading: {students} students, --jobs {jobs}", flush=True)
             out = Path(scratch) / f"results{run}"
-            command = [sys.executable, "-m", "autograder.cli", "grade-class", str(halves[half]),
+            command = [sys.executable, "-m", "autograder.cli", "grade-class", str(klass),
                        "--out", str(out), "--jobs", str(jobs), *subject.grade_args()]
             started = time.perf_counter()
             subprocess.run(command, check=True, cwd=REPO, env=subject.env(),
                            stdout=subprocess.DEVNULL)
-            times[jobs] += time.perf_counter() - started
+            times[jobs].append(time.perf_counter() - started)
             rows = (out / "grades.csv").read_text().splitlines()
-            if len(rows) != count + 1:
-                raise RuntimeError(f"grades.csv has {len(rows) - 1} rows, expected {count}")
-    speed_up = times[1] / times[2]
+            if len(rows) != students + 1:
+                raise RuntimeError(f"grades.csv has {len(rows) - 1} rows, expected {students}")
+    one, two = (statistics.mean(times[jobs]) for jobs in (1, 2))
+    speed_up = one / two
     return Figure(f"class grading ({students} students)", speed_up, "×", "≥ 1.8×",
-                  speed_up >= 1.8, f"--jobs 1 {times[1]:.1f} s, --jobs 2 {times[2]:.1f} s, "
-                  "each over the whole class, in two interleaved halves")
+                  speed_up >= 1.8, f"--jobs 1 {one:.1f} s, --jobs 2 {two:.1f} s, means of "
+                  "two runs each, in the order 1, 2, 2, 1")
 
 
 if __name__ == "__main__":

@@ -71,3 +71,84 @@ def test_a_folder_shares_answers_between_gradings_of_the_same_reference(tmp_path
     assert not other.warm()
     other.call("f", (np.ones(2),))
     assert other_worker.calls == 1
+
+
+class Slow(Counting):
+    """A stand-in whose answers take a while, as a reference that is still running its cells;
+    it fails for an input of zero."""
+
+    def call(self, name, args=(), kwargs=None, **options):
+        import time
+
+        time.sleep(0.3)
+        if not options.get("keep") and np.all(np.asarray(args[0]) == 0):
+            self.calls += 1
+            raise ValueError("zero")
+        return super().call(name, args, kwargs, **options)
+
+
+def test_a_grading_beside_the_warming_one_waits_for_its_answers(tmp_path):
+    """In a class, does the first grading claim the warming, and does one that starts beside
+    it take its answers instead of asking a reference of its own?"""
+    import threading
+
+    (tmp_path / "ref.ipynb").write_text("{}")
+    folder = tmp_path / "answers"
+    first = RememberedReference(Slow(tmp_path / "ref.ipynb"), folder)
+    beside = RememberedReference(Slow(tmp_path / "ref.ipynb"), folder)
+    assert first.claim() and not beside.claim()
+    answers = {}
+    thread = threading.Thread(target=lambda: answers.update(first=first.call("f", (3.0,))))
+    thread.start()
+    answers["beside"] = beside.call("f", (3.0,))
+    thread.join()
+    assert answers["beside"]["doubled"] == answers["first"]["doubled"] == 6.0
+    assert (first.submission.calls, beside.submission.calls) == (1, 0)
+
+    # A call that fails for the warming grading is not waited for: the other asks its own.
+    thread = threading.Thread(target=lambda: _raises(first, "f", (0.0,)))
+    thread.start()
+    _raises(beside, "f", (0.0,))
+    thread.join()
+    assert beside.submission.calls == 1
+
+    # Once the warming grading ends, nobody waits: an unknown call goes to the worker at once.
+    first.release()
+    import time
+
+    started = time.monotonic()
+    beside.call("g", (1.0,))
+    assert time.monotonic() - started < 1.0 and beside.submission.calls == 2
+    later = RememberedReference(Slow(tmp_path / "ref.ipynb"), folder)
+    assert later.warm() and not later.claim()
+
+
+def test_a_warming_grading_that_died_is_not_waited_for(tmp_path):
+    """Does a grading stop waiting as soon as the warming one is gone (its pid dead), and
+    does the next one take the warming over?"""
+    import subprocess
+    import time
+
+    (tmp_path / "ref.ipynb").write_text("{}")
+    folder = tmp_path / "answers"
+    beside = RememberedReference(Counting(tmp_path / "ref.ipynb"), folder)
+    process = subprocess.Popen(["true"])
+    process.wait()
+    beside.folder.mkdir(parents=True)
+    (beside.folder / RememberedReference.WARMING).write_text(str(process.pid))
+    started = time.monotonic()
+    beside.call("f", (1.0,))
+    assert time.monotonic() - started < 1.0 and beside.submission.calls == 1
+    # and a grading that starts later takes the warming over
+    later = RememberedReference(Counting(tmp_path / "ref.ipynb"), tmp_path / "other")
+    later.folder.mkdir(parents=True)
+    (later.folder / RememberedReference.WARMING).write_text(str(process.pid))
+    assert later.claim()
+
+
+def _raises(reference, name, args):
+    try:
+        reference.call(name, args)
+    except ValueError:
+        return
+    raise AssertionError("the call should have failed")
