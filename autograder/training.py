@@ -20,7 +20,7 @@ SOLVED = 475  # CartPole-v1's threshold
 
 REINFORCE_BUDGET = dict(n_episodes=1000, gamma=0.99, lr=0.01)
 REINFORCE_MILESTONES = (*MILESTONES, SOLVED)
-DQN_BUDGET = 25_000
+DQN_BUDGET = 10_000
 DQN_MILESTONES = (50, 100)
 TIME_LIMIT = 300  # seconds: a kill-switch only, many times what the reference needs
 

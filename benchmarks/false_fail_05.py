@@ -107,6 +107,7 @@ def report_margins(n_seeds: int = 20, names: tuple[str, ...] = ("train_reinforce
 
     from autograder.progress import track
     from autograder.rollout import play
+    from autograder.training import DQN_BUDGET
 
     ns = reference_namespace()
     for name in names:
@@ -119,7 +120,7 @@ def report_margins(n_seeds: int = 20, names: tuple[str, ...] = ("train_reinforce
             if name == "train_reinforce":
                 act, returns = ns[name](env, 1000, 0.99, 0.01, seed)
             else:
-                act, returns = ns[name](env, 25_000, seed)
+                act, returns = ns[name](env, DQN_BUDGET, seed)
             seconds.append(time.process_time() - started)
             lengths.append(len(returns) if name == "train_reinforce" else int(np.sum(returns)))
             scores.append(play(act, "CartPole-v1", 100, 40_000 + seed).mean())

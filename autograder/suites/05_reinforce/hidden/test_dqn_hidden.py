@@ -131,17 +131,18 @@ SEEDS_NEAR_ZERO = (101, 102, 103, 104, 105)
 @pytest.mark.function("train_dqn")
 @pytest.mark.points(3)
 def test_train_dqn_milestones(student, credit, figure):
-    """train_dqn(env, 25 000, seed) on CartPole-v1, judged by 100 evaluation episodes of the
+    """train_dqn(env, 10 000, seed) on CartPole-v1, judged by 100 evaluation episodes of the
     grader's own: 1.5 points per milestone (averages of 50 and 100).
 
     First, with a budget of 100 steps (too few to learn anything), the policy must play like
     an untrained one on at least one of 5 seeds (an average below 60), or no milestone counts:
     a hand-coded controller earns nothing.
 
-    Margin (the reference, 20 training seeds, benchmarks/false_fail_05.py margins): median
-    250.4, worst 206.2; the highest milestone, 100, is half the worst. The false-fail rate of
-    the near-zero check is at most p⁵, where p is the chance that an untrained network
-    averages 60; for the reference p = 0.010 over 300 seeds, so p⁵ = 1e-10.
+    Margin (the reference, 40 training seeds, benchmarks/false_fail_05.py margins 40
+    train_dqn): median 226.0, worst 161.5; the highest milestone, 100, is 0.62 of the worst.
+    The false-fail rate of the near-zero check is at most p⁵, where p is the chance that an
+    untrained network averages 60; for the reference p = 0.010 over 300 seeds, so
+    p⁵ = 1e-10.
     """
     require_learning(student, "train_dqn", SEEDS_NEAR_ZERO)
     act, returns, case = train(student, "train_dqn", 7, DQN_BUDGET)

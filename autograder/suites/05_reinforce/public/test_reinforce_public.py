@@ -111,7 +111,7 @@ def test_train_reinforce_budget(student, figure):
 @pytest.mark.function("train_dqn")
 @pytest.mark.points(1)
 def test_train_dqn_budget(student, figure):
-    """The grader's budget: 25 000 steps, then 100 evaluation episodes of the grader's own;
+    """The grader's budget: 10 000 steps, then 100 evaluation episodes of the grader's own;
     the milestones are averages of 50 and 100. This check earns its point at 100, on a seed
     of its own, if a budget of 100 steps plays like an untrained policy (an average below 60)
     on one of 3 seeds (for the reference, a false fail of p³ = 1e-6, p = 0.010)."""
