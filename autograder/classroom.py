@@ -13,6 +13,7 @@ import csv
 import hashlib
 import io
 import os
+import queue
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor, as_completed
@@ -70,12 +71,33 @@ def write_atomically(path: Path, text: str) -> None:
         raise
 
 
-def grade_student(folder: Path, options: Options) -> Result:
-    """One student's notebooks; a folder that cannot be graded scores zero with the reason."""
+def grade_student(folder: Path, options: Options, cores: queue.SimpleQueue | None = None
+                  ) -> Result:
+    """One student's notebooks; a folder that cannot be graded scores zero with the reason.
+
+    With ``cores``, the grading takes a core from it for its time (and gives it back), so
+    that students graded at once run on cores of their own.
+    """
+    core = cores.get() if cores is not None else None
     try:
-        return grade(folder, options)
+        return grade(folder, options if core is None else replace(options, cpus=core))
     except GradingError as error:
         return Result(submission=str(folder), assignment=None, notes=[str(error)])
+    finally:
+        if core is not None:
+            cores.put(core)
+
+
+def core_slots(jobs: int) -> queue.SimpleQueue | None:
+    """One slot per job, each a core of this process's own (shared round-robin where the jobs
+    outnumber the cores); None where cores cannot be chosen."""
+    if not hasattr(os, "sched_getaffinity"):
+        return None
+    allowed = sorted(os.sched_getaffinity(0))
+    slots: queue.SimpleQueue = queue.SimpleQueue()
+    for job in range(max(1, jobs)):
+        slots.put((allowed[job % len(allowed)],))
+    return slots
 
 
 def grade_class(submissions: Path, out: Path, *, jobs: int = 1,
@@ -103,7 +125,9 @@ def grade_class(submissions: Path, out: Path, *, jobs: int = 1,
             options = replace(options, runner=servers)
         with servers or contextlib.nullcontext(), \
                 ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-            futures = {pool.submit(grade_student, submissions / s, options): s for s in todo}
+            cores = core_slots(jobs) if options.cpus is None else None
+            futures = {pool.submit(grade_student, submissions / s, options, cores): s
+                       for s in todo}
             for future in as_completed(futures):
                 student = futures[future]
                 result = future.result()

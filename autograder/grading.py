@@ -46,6 +46,8 @@ class Options:
     memory_mb: int | None = None
     #: a folder where the reference's answers are kept, shared by gradings (grade-class)
     reference_cache: Path | None = None
+    #: the cores the grading and its workers run on (None: any); grade-class sets them
+    cpus: tuple[int, ...] | None = None
     #: where pytest runs: ``runner(args, env, cwd) -> (status, output)``; None: a fresh
     #: interpreter (:func:`autograder.runner.fresh`); grade-class gives a preloaded one
     runner: Callable[[list[str], dict, str], tuple[int, str]] | None = field(
@@ -181,6 +183,8 @@ def grade_notebook(path: Path, assignment: str, options: Options,
             command += ["--reference", str(reference)]
         if options.select:
             command += ["--grade-function", options.select]
+        if options.cpus:
+            command += ["--cpus", ",".join(map(str, options.cpus))]
         if refuse:
             command += ["--refuse", refuse]
         for hidden in hidden_paths(solutions):

@@ -64,6 +64,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
     group.addoption("--memory-mb", type=int, default=2048, help="the worker's memory cap")
     group.addoption("--reference-cache",
                     help="a folder where the reference's answers are kept between gradings")
+    group.addoption("--cpus", help="cores the grading and its workers run on, such as 0 or 0,1")
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -348,7 +349,8 @@ class Grading(Collector):
         timeouts = Timeouts(cell=config.getoption("cell_timeout"),
                             notebook=config.getoption("notebook_timeout"))
         self.started = time.monotonic()
-        limits = Limits(memory_bytes=config.getoption("memory_mb") * 2**20)
+        cpus = _pin(config.getoption("cpus"))
+        limits = Limits(memory_bytes=config.getoption("memory_mb") * 2**20, cpus=cpus)
         self.student = Submission(config.getoption("submission"), label="your notebook",
                                   isolation=isolation, timeouts=timeouts, limits=limits)
         if config.getoption("refuse"):
@@ -620,6 +622,22 @@ def _decode_answer(answer: dict) -> Any:
         raise boundary.BoundaryError("a kept answer holds no handles")
 
     return boundary.decode_from_worker(answer["value"], make_handle=no_handles)
+
+
+def _pin(cpus: str | None) -> tuple[int, ...] | None:
+    """Run this process (and the workers it starts) on ``cpus`` only. A call is a round trip
+    between this process and a worker; on one core it costs half what it costs across two,
+    where the other must first wake from idle."""
+    import os
+
+    if not cpus or not hasattr(os, "sched_setaffinity"):
+        return None
+    try:
+        wanted = tuple(int(cpu) for cpu in cpus.split(","))
+        os.sched_setaffinity(0, wanted)
+    except (OSError, ValueError):
+        return None
+    return wanted
 
 
 def _quietly(function) -> None:

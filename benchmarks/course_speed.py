@@ -7,7 +7,9 @@
 2. Against nbgrader: the wall time of ``autograder grade`` on the 01 solution, divided by that
    of plain nbgrader's ``nbgrader autograde`` of the same notebook (its cells run in a Jupyter
    kernel, without our preprocessor), in a throwaway nbgrader course.
-3. Per call: the round trip of one call across the worker boundary with a small array.
+3. Per call: the round trip of one call across the worker boundary with a small array, with
+   the grader and the worker on one core, as ``grade-class`` places them (and, for
+   comparison, on any core).
 4. Class grading: the speed-up of ``grade-class --jobs 2`` over ``--jobs 1`` on a class of 20
    copies of the 01 solution (graded in the order 1, 2, 2, 1, so that a changing load on a
    shared machine weighs on both alike).
@@ -261,38 +263,62 @@ class NbgraderCourse:
 
 
 def per_call(calls: int) -> Figure:
-    """The round trip of ``identity(x)`` for an array of 8 floats, in a sandboxed worker."""
+    """The round trip of ``identity(x)`` for an array of 8 floats, in a sandboxed worker.
+
+    Measured as ``grade-class`` places a grading (this process and the worker on one core),
+    and as a lone ``autograder grade`` leaves them (anywhere), where on a virtual machine
+    each call may have to wake the other core from idle.
+    """
     import nbformat
-    import numpy as np
 
-    from autograder.submission import Submission
+    from autograder.sandbox import Limits
 
+    allowed = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
     with tempfile.TemporaryDirectory() as scratch:
         notebook = nbformat.v4.new_notebook()
         notebook.cells = [nbformat.v4.new_code_cell("def identity(x):\n    return x\n")]
         path = Path(scratch) / "echo.ipynb"
         nbformat.write(notebook, path)
-        submission = Submission(path)
-        try:
-            x = np.arange(8.0)
+        pinned = _round_trips(path, calls, Limits(cpus=(allowed[0],)) if allowed else Limits(),
+                              pin=allowed[:1])
+        anywhere = _round_trips(path, calls, Limits(), pin=allowed)
+    median, mean, start_up, isolation = pinned
+    return Figure("per call (8 floats)", median, "µs", "≤ 200 µs", median <= 200,
+                  f"median of {calls}, grader and worker on one core as grade-class places "
+                  f"them; mean {mean:.0f} µs; on any core (a lone autograder grade) "
+                  f"{anywhere[0]:.0f} µs; isolation {isolation}; worker start and first call "
+                  f"{start_up:.2f} s")
+
+
+def _round_trips(path: Path, calls: int, limits, pin: list[int]) -> tuple:
+    """(median µs, mean µs, seconds to the first answer, isolation) of ``calls`` calls."""
+    import numpy as np
+
+    from autograder.submission import Submission
+
+    before = os.sched_getaffinity(0) if pin else None
+    if pin:
+        os.sched_setaffinity(0, pin)
+    submission = Submission(path, limits=limits)
+    try:
+        x = np.arange(8.0)
+        started = time.perf_counter()
+        submission.call("identity", (x,))
+        start_up = time.perf_counter() - started
+        for _ in range(min(100, calls)):  # warm up
+            submission.call("identity", (x,))
+        seconds = []
+        for _ in range(calls):
             started = time.perf_counter()
             submission.call("identity", (x,))
-            start_up = time.perf_counter() - started
-            for _ in range(min(100, calls)):  # warm up
-                submission.call("identity", (x,))
-            seconds = []
-            for _ in range(calls):
-                started = time.perf_counter()
-                submission.call("identity", (x,))
-                seconds.append(time.perf_counter() - started)
-            isolation = submission.isolation_mode
-        finally:
-            submission.close()
-    median = statistics.median(seconds) * 1e6
-    mean = statistics.fmean(seconds) * 1e6
-    return Figure("per call (8 floats)", median, "µs", "≤ 200 µs", median <= 200,
-                  f"median of {calls}; mean {mean:.0f} µs; isolation {isolation}; worker "
-                  f"start and first call {start_up:.2f} s")
+            seconds.append(time.perf_counter() - started)
+        isolation = submission.isolation_mode
+    finally:
+        submission.close()
+        if before is not None:
+            os.sched_setaffinity(0, before)
+    return (statistics.median(seconds) * 1e6, statistics.fmean(seconds) * 1e6, start_up,
+            isolation)
 
 
 def class_grading(subject: Subject, students: int) -> Figure:

@@ -112,3 +112,27 @@ def test_closing_leaves_no_server_running(tmp_path):
     assert during - before, "no server was started"
     after = {p.pid for p in psutil.Process().children(recursive=True)}
     assert after <= before
+
+
+def test_a_grading_runs_on_the_cores_it_is_given(tmp_path):
+    """Does a grading given a core run its notebook's worker on that core alone, and does
+    grade-class hand students graded at once cores of their own?"""
+    from helpers import make_notebook
+
+    from autograder.classroom import core_slots
+
+    allowed = sorted(os.sched_getaffinity(0))
+    core = allowed[-1]
+    notebook = make_notebook(
+        tmp_path / "01_dynamic_programming.ipynb",
+        ["import os\nprint('AFFINITY', sorted(os.sched_getaffinity(0)))\n"],
+        base=REPO / "solutions" / "01_dynamic_programming" / "01_dynamic_programming.ipynb")
+    result = grade(notebook, Options(select="min_discount", cpus=(core,)))
+    assert f"AFFINITY [{core}]" in result.output
+    assert result.cases and result.score == result.max_score
+    unpinned = grade(notebook, Options(select="min_discount"))
+    assert f"AFFINITY {allowed}" in unpinned.output
+
+    slots = core_slots(len(allowed))
+    taken = [slots.get() for _ in allowed]
+    assert sorted(core for (core,) in taken) == allowed
