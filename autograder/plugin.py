@@ -349,8 +349,8 @@ class Grading(Collector):
         timeouts = Timeouts(cell=config.getoption("cell_timeout"),
                             notebook=config.getoption("notebook_timeout"))
         self.started = time.monotonic()
-        cpus = _pin(config.getoption("cpus"))
-        limits = Limits(memory_bytes=config.getoption("memory_mb") * 2**20, cpus=cpus)
+        _pin(config.getoption("cpus"))  # the workers inherit it
+        limits = Limits(memory_bytes=config.getoption("memory_mb") * 2**20)
         self.student = Submission(config.getoption("submission"), label="your notebook",
                                   isolation=isolation, timeouts=timeouts, limits=limits)
         if config.getoption("refuse"):
@@ -624,20 +624,18 @@ def _decode_answer(answer: dict) -> Any:
     return boundary.decode_from_worker(answer["value"], make_handle=no_handles)
 
 
-def _pin(cpus: str | None) -> tuple[int, ...] | None:
-    """Run this process (and the workers it starts) on ``cpus`` only. A call is a round trip
-    between this process and a worker; on one core it costs half what it costs across two,
-    where the other must first wake from idle."""
+def _pin(cpus: str | None) -> None:
+    """Run this process, and so every process it starts, on ``cpus`` only. A call is a round
+    trip between this process and a worker; on one core it costs a fraction of what it costs
+    across two, where the other must first wake from idle."""
     import os
 
     if not cpus or not hasattr(os, "sched_setaffinity"):
-        return None
+        return
     try:
-        wanted = tuple(int(cpu) for cpu in cpus.split(","))
-        os.sched_setaffinity(0, wanted)
+        os.sched_setaffinity(0, [int(cpu) for cpu in cpus.split(",")])
     except (OSError, ValueError):
-        return None
-    return wanted
+        pass
 
 
 def _quietly(function) -> None:

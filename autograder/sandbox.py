@@ -51,8 +51,6 @@ class Limits:
     open_files: int = 1024
     processes: int = 64
     cpu_seconds: int = 1800
-    #: the cores it may run on (None: any); grade-class gives each grading one of its own
-    cpus: tuple[int, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -283,11 +281,6 @@ class Sandboxed:
             try:
                 resource.setrlimit(which, (value, value))
             except (ValueError, OSError):
-                pass
-        if limits.cpus:
-            try:
-                os.sched_setaffinity(0, limits.cpus)
-            except (OSError, ValueError):
                 pass
         if self.isolation == "user":
             _drop_privileges()

@@ -271,17 +271,14 @@ def per_call(calls: int) -> Figure:
     """
     import nbformat
 
-    from autograder.sandbox import Limits
-
     allowed = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
     with tempfile.TemporaryDirectory() as scratch:
         notebook = nbformat.v4.new_notebook()
         notebook.cells = [nbformat.v4.new_code_cell("def identity(x):\n    return x\n")]
         path = Path(scratch) / "echo.ipynb"
         nbformat.write(notebook, path)
-        pinned = _round_trips(path, calls, Limits(cpus=(allowed[0],)) if allowed else Limits(),
-                              pin=allowed[:1])
-        anywhere = _round_trips(path, calls, Limits(), pin=allowed)
+        pinned = _round_trips(path, calls, pin=allowed[:1])
+        anywhere = _round_trips(path, calls, pin=allowed)
     median, mean, start_up, isolation = pinned
     return Figure("per call (8 floats)", median, "µs", "≤ 200 µs", median <= 200,
                   f"median of {calls}, grader and worker on one core as grade-class places "
@@ -290,8 +287,9 @@ def per_call(calls: int) -> Figure:
                   f"{start_up:.2f} s")
 
 
-def _round_trips(path: Path, calls: int, limits, pin: list[int]) -> tuple:
-    """(median µs, mean µs, seconds to the first answer, isolation) of ``calls`` calls."""
+def _round_trips(path: Path, calls: int, pin: list[int]) -> tuple:
+    """(median µs, mean µs, seconds to the first answer, isolation) of ``calls`` calls, this
+    process (and so the worker it starts) on the cores ``pin``."""
     import numpy as np
 
     from autograder.submission import Submission
@@ -299,7 +297,7 @@ def _round_trips(path: Path, calls: int, limits, pin: list[int]) -> tuple:
     before = os.sched_getaffinity(0) if pin else None
     if pin:
         os.sched_setaffinity(0, pin)
-    submission = Submission(path, limits=limits)
+    submission = Submission(path)
     try:
         x = np.arange(8.0)
         started = time.perf_counter()

@@ -76,8 +76,8 @@ def test_a_child_killed_by_a_signal_is_reported(preloaded, tmp_path):
     assert "killed by signal 9" in output
 
 
-def test_several_threads_share_one_server(preloaded, tmp_path):
-    """Can grade-class's threads run their pytests through one server at once?"""
+def test_several_threads_grade_at_once(preloaded, tmp_path):
+    """Can grade-class's threads run their pytests through the servers at once?"""
     probe = write_test(tmp_path, "import time\ndef test_waits():\n    time.sleep(0.5)\n")
     env = {"PATH": os.environ["PATH"], "PYTEST_DISABLE_PLUGIN_AUTOLOAD": "1"}
     with ThreadPoolExecutor(max_workers=4) as pool:
